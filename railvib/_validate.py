@@ -1,0 +1,116 @@
+"""Argument checks shared by all modules.
+
+Every check raises :class:`ValueError` with a message that names the argument, the offending value
+and the allowed range, so that a user (or an FMU host's logger) can tell at once what to change.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Real
+
+import numpy as np
+
+
+def _describe(value: object) -> str:
+    return repr(value) if not isinstance(value, np.ndarray) else f"array of shape {value.shape}"
+
+
+def check_real(name: str, value: object) -> float:
+    """Return ``value`` as a float; refuse booleans, non-numbers and NaN."""
+    if isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
+        raise ValueError(f"{name} must be a real number, got {_describe(value)}")
+    value = float(value)
+    if math.isnan(value):
+        raise ValueError(f"{name} must be a real number, got nan")
+    return value
+
+
+def check_positive(name: str, value: object, *, unit: str = "", allow_inf: bool = False) -> float:
+    """Return ``value`` as a float if it lies in (0, inf) (or (0, inf] with ``allow_inf``)."""
+    value = check_real(name, value)
+    upper = "inf]" if allow_inf else "inf)"
+    if not value > 0.0 or (math.isinf(value) and not allow_inf):
+        raise ValueError(f"{name} must lie in (0, {upper}{_unit(unit)}, got {value!r}")
+    return value
+
+
+def check_non_negative(name: str, value: object, *, unit: str = "") -> float:
+    """Return ``value`` as a float if it lies in [0, inf)."""
+    value = check_real(name, value)
+    if not (0.0 <= value < math.inf):
+        raise ValueError(f"{name} must lie in [0, inf){_unit(unit)}, got {value!r}")
+    return value
+
+
+def check_range(
+    name: str,
+    value: object,
+    low: float,
+    high: float,
+    *,
+    unit: str = "",
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
+    """Return ``value`` as a float if it lies between ``low`` and ``high``.
+
+    The interval is closed unless ``low_open`` / ``high_open`` say otherwise; the message
+    shows it in interval notation, e.g. ``[0, 0.5)``.
+    """
+    value = check_real(name, value)
+    above = value > low if low_open else value >= low
+    below = value < high if high_open else value <= high
+    if not (above and below):
+        interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+        raise ValueError(f"{name} must lie in {interval}{_unit(unit)}, got {value!r}")
+    return value
+
+
+def check_int(name: str, value: object, low: int, high: int) -> int:
+    """Return ``value`` as an int if it is an integer in [low, high]."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {_describe(value)}")
+    value = int(value)
+    if not low <= value <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value}")
+    return value
+
+
+def as_frequencies(f: object, name: str = "f", *, allow_zero: bool = True) -> np.ndarray:
+    """Return frequencies (Hz) as a float array; refuse empty, non-finite or negative values.
+
+    Scalars become 0-d arrays, so functions of frequency broadcast as numpy does.
+    """
+    return as_real_array(name, f, unit="Hz", low=0.0, low_open=not allow_zero)
+
+
+def as_real_array(
+    name: str,
+    values: object,
+    *,
+    unit: str = "",
+    low: float = -math.inf,
+    low_open: bool = False,
+) -> np.ndarray:
+    """Return ``values`` as a finite float array, each element >= ``low`` (> with ``low_open``)."""
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of real numbers{_unit(unit)}") from None
+    if array.size == 0:
+        raise ValueError(f"{name} must not be empty")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite{_unit(unit)}, got non-finite values")
+    if math.isfinite(low):
+        bad = array <= low if low_open else array < low
+        if np.any(bad):
+            interval = f"{'(' if low_open else '['}{low:g}, inf)"
+            raise ValueError(
+                f"{name} must lie in {interval}{_unit(unit)}, got {array[bad].flat[0]!r}"
+            )
+    return array
+
+
+def _unit(unit: str) -> str:
+    return f" {unit}" if unit else ""
