@@ -1,9 +1,42 @@
 """railvib: frequency-domain model of train-induced ground vibration (Auersch 2022).
 
 The public API is re-exported here; the modules behind it are one per physical part.
+All quantities are SI (m, s, N, kg, Hz for frequencies); complex results use exp(+iωt).
 """
 
+from ._wavenumber import WavenumberQuadrature
+from .interaction import force_transfer, stiffness_transfer, vehicle_track_transfer
+from .support import CallableSupport, ContinuousSupport, WinklerSupport
+from .track import Beam, Coupling, Track, ballast_track, single_beam_track
+from .track_response import (
+    static_track_stiffness,
+    stiffness_variation_filter,
+    support_filter,
+    track_compliance,
+    track_force_transfer,
+    track_stiffness,
+)
 from .vehicle import Vehicle
 
-__all__ = ["Vehicle"]
+__all__ = [
+    "Beam",
+    "CallableSupport",
+    "ContinuousSupport",
+    "Coupling",
+    "Track",
+    "Vehicle",
+    "WavenumberQuadrature",
+    "WinklerSupport",
+    "ballast_track",
+    "force_transfer",
+    "single_beam_track",
+    "static_track_stiffness",
+    "stiffness_transfer",
+    "stiffness_variation_filter",
+    "support_filter",
+    "track_compliance",
+    "track_force_transfer",
+    "track_stiffness",
+    "vehicle_track_transfer",
+]
 __version__ = "0.1.0"

@@ -74,14 +74,18 @@ class Vehicle:
 
     @property
     def axle_offsets(self) -> np.ndarray:
-        """Axle positions along the train, m, from the first axle (0) backwards; shape (n_axles,)."""
+        """Axle positions along the train, m, from the first axle (0) backwards."""
         if self.axle_positions is not None:
             return np.asarray(self.axle_positions, dtype=float)
         half_bogie = 0.5 * self.bogie_axle_distance
         first_bogie = 0.5 * (self.car_length - self.bogie_distance)
         in_car = first_bogie + np.array(
-            [-half_bogie, half_bogie, self.bogie_distance - half_bogie,
-             self.bogie_distance + half_bogie]
+            [
+                -half_bogie,
+                half_bogie,
+                self.bogie_distance - half_bogie,
+                self.bogie_distance + half_bogie,
+            ]
         )
         offsets = (np.arange(self.cars)[:, None] * self.car_length + in_car[None, :]).ravel()
         return offsets - offsets[0]
@@ -104,7 +108,7 @@ class Vehicle:
         return self.cars * self.car_length
 
     def dynamic_stiffness(self, f: object) -> np.ndarray:
-        """Vehicle dynamic stiffness at the contact, K_V = −m_W ω², N/m, for frequencies ``f`` (Hz)."""
+        """Dynamic stiffness at the contact K_V = −m_W ω², N/m, at frequencies ``f`` (Hz)."""
         omega = 2.0 * np.pi * as_frequencies(f)
         return (-self.wheelset_mass * omega**2).astype(complex)
 

@@ -1,0 +1,150 @@
+"""Vehicle–track interaction: dynamic axle loads per irregularity (paper §3.2, formulas 6–8, 15).
+
+A rigid wheelset (K_V = −m_W ω²) rolls over an irregularity s at the wheel–rail contact; the
+contact force follows from the two dynamic stiffnesses in series (formula 6),
+``F_T = K_V K_T / (K_V + K_T) · s = H_V s``; for an effective irregularity s* from a stiffness
+variation the static track stiffness K_T0 replaces K_T in the numerator (formula 7, H_V*). The
+force on the soil is ``F_S = H_T F_T`` (formula 8).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import as_frequencies
+from ._wavenumber import DEFAULT_QUADRATURE, WavenumberQuadrature
+from .support import SupportKind
+from .track import Track
+from .track_response import (
+    static_track_stiffness,
+    stiffness_variation_filter,
+    track_force_transfer,
+    track_stiffness,
+)
+from .vehicle import Vehicle
+
+
+def _check_vehicle(vehicle: object) -> Vehicle:
+    if not isinstance(vehicle, Vehicle):
+        raise ValueError(f"vehicle must be a railvib Vehicle, got {type(vehicle).__name__}")
+    return vehicle
+
+
+def vehicle_track_transfer(
+    vehicle: Vehicle,
+    track: Track,
+    soil: object,
+    f: object,
+    *,
+    effective: bool = False,
+    support: SupportKind = "continuous",
+    quadrature: WavenumberQuadrature = DEFAULT_QUADRATURE,
+) -> np.ndarray:
+    """Vehicle–track transfer H_V = F_T / s (formula 6) or H_V* = F_T / s* (formula 7), N/m.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its wheelset mass m_W, kg).
+    track : Track
+        The track.
+    soil : soil, support or callable
+        What the track rests on (see :mod:`railvib.track_response`).
+    f : array_like
+        Frequencies, Hz, >= 0.
+    effective : bool
+        False: H_V for geometric irregularities; True: H_V* (static K_T0 in the numerator) for
+        effective irregularities from stiffness variations.
+    support : {"continuous", "winkler"}
+        How a soil object supports the track.
+    quadrature : WavenumberQuadrature
+        Wavenumber quadrature of K_T.
+    """
+    vehicle = _check_vehicle(vehicle)
+    f = as_frequencies(f)
+    k_vehicle = vehicle.dynamic_stiffness(f)
+    k_track = track_stiffness(track, soil, f, support=support, quadrature=quadrature)
+    numerator = k_track
+    if effective:
+        numerator = static_track_stiffness(track, soil, support=support, quadrature=quadrature)
+    return k_vehicle * numerator / (k_vehicle + k_track)
+
+
+def force_transfer(
+    vehicle: Vehicle,
+    track: Track,
+    soil: object,
+    f: object,
+    *,
+    effective: bool = False,
+    support: SupportKind = "continuous",
+    quadrature: WavenumberQuadrature = DEFAULT_QUADRATURE,
+) -> np.ndarray:
+    """Force on the soil per irregularity F_S / s = H_T H_V (formula 8), N/m.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    track : Track
+        The track.
+    soil : soil, support or callable
+        What the track rests on.
+    f : array_like
+        Frequencies, Hz, >= 0.
+    effective : bool
+        Use H_V* (formula 7) for effective irregularities s* instead of H_V.
+    support : {"continuous", "winkler"}
+        How a soil object supports the track.
+    quadrature : WavenumberQuadrature
+        Wavenumber quadrature of K_T.
+
+    Returns
+    -------
+    ndarray of complex
+        F_S / s, N/m, shape of ``f``.
+    """
+    transfer = vehicle_track_transfer(
+        vehicle, track, soil, f, effective=effective, support=support, quadrature=quadrature
+    )
+    return track_force_transfer(track, soil, f, support=support) * transfer
+
+
+def stiffness_transfer(
+    vehicle: Vehicle,
+    track: Track,
+    soil: object,
+    f: object,
+    speed: float,
+    *,
+    support: SupportKind = "continuous",
+    quadrature: WavenumberQuadrature = DEFAULT_QUADRATURE,
+) -> np.ndarray:
+    """Effective rail irregularity per relative support-stiffness variation H_kT (formula 15), m.
+
+    ``s* / (k_1/k_0) = F_0 (k_0 / 2π) ∫ e₁ᵀ (EI ξ⁴ + K_0)⁻¹ e_n e_nᵀ (EI (ξ−ξ_V)⁴ + K_0)⁻¹ e₁ dξ``
+    at ξ_V = ω / v_T, with the static axle load F_0 of ``vehicle`` and k_0 the support's static
+    (Winkler) stiffness. Real and positive (returned as complex for uniformity).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its static axle load F_0, N).
+    track : Track
+        The track.
+    soil : soil, support or callable
+        What the track rests on.
+    f : array_like
+        Frequencies, Hz, >= 0.
+    speed : float
+        Train speed v_T, m/s, > 0.
+    support : {"continuous", "winkler"}
+        How a soil object supports the track.
+    quadrature : WavenumberQuadrature
+        Wavenumber quadrature.
+    """
+    vehicle = _check_vehicle(vehicle)
+    per_load = stiffness_variation_filter(
+        track, soil, f, speed, support=support, quadrature=quadrature
+    )
+    return vehicle.axle_load * per_load
