@@ -4,15 +4,16 @@ The integrands are even in ξ, decay like 1/(EI ξ⁴) and have narrow peaks whe
 propagates along the track (peak width about η ξ_p / 4 for a loss factor η). They are integrated
 on (0, ∞) in the scaled variable s = ξ / ξ_c, with ξ_c a characteristic wavenumber per frequency:
 
-- s in (0, s_dense): Gauss–Legendre panels of width h (4 nodes each), geometrically graded
+- s in (0, s_dense): Gauss–Legendre panels of width h (8 nodes each), geometrically graded
   towards s = 0 (the static strip stiffness of a continuous soil vanishes like 1/ln(1/ξ) there);
 - s in (s_dense, ∞): the map s = s_dense / u, u in (0, 1], with Gauss–Legendre nodes in u; the
   integrand times ds/du behaves like u² there, so a few dozen nodes are exact to round-off.
 
-With the defaults (h = 0.01, s_dense = 8, 48 tail nodes: about 3300 nodes per frequency) the
-track compliance of the standard ballast track changes by less than 1e-5 (relative) when h is
-halved and the tail doubled, for 1 … 300 Hz on Winkler and continuous soils (tests/test_track.py
-checks this, and the closed forms of a beam on a Winkler foundation to 1e-8).
+Accuracy with the defaults (h = 0.01, 8 nodes, s_dense = 8, 48 tail nodes: about 6500 nodes per
+frequency), measured against the residue solution of a beam on a Kelvin foundation
+(tests/test_track.py): relative error below 1e-9 where the propagating wave has a loss factor of
+0.1 or more, below 1e-4 down to a loss factor of about 0.01 (the narrowest peak then spans about
+one panel). Halving h changes the standard ballast track's compliance by less than 1e-7.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ class WavenumberQuadrature:
 
     panel_width: float = 0.01
     dense_extent: float = 8.0
-    nodes_per_panel: int = 4
+    nodes_per_panel: int = 8
     tail_nodes: int = 48
     grading_levels: int = 6
 
