@@ -94,6 +94,10 @@ def as_real_array(
     low_open: bool = False,
 ) -> np.ndarray:
     """Return ``values`` as a finite float array, each element >= ``low`` (> with ``low_open``)."""
+    if np.iscomplexobj(values):
+        raise ValueError(
+            f"{name} must be an array of real numbers{_unit(unit)}, got complex values"
+        )
     try:
         array = np.asarray(values, dtype=float)
     except (TypeError, ValueError):

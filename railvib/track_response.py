@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_frequencies, check_positive
+from ._validate import as_frequencies, as_real_array, check_positive
 from ._wavenumber import DEFAULT_QUADRATURE, FREQUENCY_CHUNK, WavenumberQuadrature
 from .support import Support, SupportKind, track_support
 from .track import ReducedTrack, Track, chain_response
@@ -173,6 +173,7 @@ def support_filter(
     speed: float,
     *,
     support: SupportKind = "continuous",
+    support_scale: object = 1.0,
 ) -> np.ndarray:
     """Track filter H_sT = H_F (formulas 12, 16): rail irregularity per support irregularity, 1.
 
@@ -194,18 +195,30 @@ def support_filter(
         Train speed v_T, m/s, > 0.
     support : {"continuous", "winkler"}
         How a soil object supports the track.
+    support_scale : float or array_like
+        Factor on the static support stiffness, 1, > 0 (the randomly varying support of
+        formula 24 is ``1 + q·rand``); broadcast against ``f``.
+
+    Returns
+    -------
+    ndarray of complex
+        H_sT, shape of ``np.broadcast(support_scale, f)``.
     """
     f = as_frequencies(f)
     speed = check_positive("speed", speed, unit="m/s")
+    scale = as_real_array("support_scale", support_scale, low=0.0, low_open=True)
     support_ = resolve_support(track, soil, support)
     xi = 2.0 * np.pi * f / speed
-    result = np.ones(f.shape, dtype=complex)
     moving = xi > 0.0
-    soil_static = support_.static(xi[moving])
-    _, transmission = chain_response(
-        track.reduced(), np.zeros(1), xi[moving], soil_static, static=True
-    )
-    result[moving] = transmission * soil_static
+    soil_static = np.zeros(f.shape, dtype=complex)
+    soil_static[moving] = support_.static(xi[moving])
+    shape = np.broadcast_shapes(scale.shape, f.shape)
+    mask = np.broadcast_to(moving, shape)
+    soil_b = (soil_static * scale)[mask]
+    xi_b = np.broadcast_to(xi, shape)[mask]
+    _, transmission = chain_response(track.reduced(), np.zeros(1), xi_b, soil_b, static=True)
+    result = np.ones(shape, dtype=complex)
+    result[mask] = transmission * soil_b
     return result
 
 

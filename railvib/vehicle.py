@@ -133,3 +133,46 @@ class Vehicle:
         f = as_frequencies(f)
         speed = check_positive("speed", speed, unit="m/s")
         return 2.0 * np.abs(np.cos(np.pi * f * self.bogie_axle_distance / speed))
+
+    def sequence_cell_weights(self, f: object, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """Exact integrals of |X(f)|² against the linear hat functions of a frequency grid.
+
+        For a function S sampled at ``f`` and interpolated linearly, the integral of S |X|² over
+        the cell [f_i, f_{i+1}] is ``left[i] S_i + right[i] S_{i+1}``. |X|² = N + 2 Σ_{k<l}
+        cos(2πf ΔT_kl) is integrated in closed form, so the narrow lines of the train spectrum
+        (about v_T / train length wide) need no fine sampling (the reading notes' grid trap).
+
+        Parameters
+        ----------
+        f : array_like
+            Strictly increasing frequency grid, Hz, >= 0.
+        speed : float
+            Train speed v_T, m/s.
+
+        Returns
+        -------
+        left, right : ndarray
+            Weights per cell, Hz, shape (len(f) − 1,).
+        """
+        f = as_frequencies(f)
+        speed = check_positive("speed", speed, unit="m/s")
+        if f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0.0):
+            raise ValueError("f must be a strictly increasing grid of at least 2 frequencies")
+        delays, counts = self._delay_multiplicities(speed)
+        a, b = f[:-1, None], f[1:, None]
+        h = b - a
+        c = 2.0 * np.pi * delays[None, :]
+        integral = (np.sin(c * b) - np.sin(c * a)) / c
+        first_moment = h * np.sin(c * b) / c + (np.cos(c * b) - np.cos(c * a)) / c**2
+        n = float(self.axle_count)
+        right = 0.5 * n * h[:, 0] + 2.0 * (first_moment @ counts) / h[:, 0]
+        whole = n * h[:, 0] + 2.0 * (integral @ counts)
+        return whole - right, right
+
+    def _delay_multiplicities(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """Distinct arrival-time differences ΔT_kl > 0 (k < l), s, and how often each occurs."""
+        offsets = self.axle_offsets
+        differences = (offsets[None, :] - offsets[:, None])[np.triu_indices(offsets.size, 1)]
+        rounded = np.round(differences, 9)
+        distances, counts = np.unique(rounded, return_counts=True)
+        return distances / speed, counts.astype(float)

@@ -228,3 +228,13 @@ def test_bad_supports_are_refused():
         railvib.WinklerSupport(stiffness=1e8, damping=-1.0)
     with pytest.raises(ValueError, match="top level"):
         railvib.single_beam_track(bending_stiffness=0.0, mass=100.0)
+
+
+def test_support_scale_shifts_the_cut_off_by_its_fourth_root(beam):
+    support = railvib.WinklerSupport(stiffness=K)
+    f = np.linspace(0.0, 60.0, 121)
+    scale = np.array([[0.5], [1.0], [1.5]])
+    computed = railvib.support_filter(beam, support, f, SPEED, support_scale=scale)
+    assert computed.shape == (3, f.size)
+    for row, a in zip(computed, scale.ravel(), strict=True):
+        np.testing.assert_allclose(row, ref.filter_function(2 * np.pi * f, SPEED, a * K, EI))
