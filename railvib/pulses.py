@@ -1,0 +1,274 @@
+"""Moving static axle loads: axle pulses on a regular and on a randomly varying support (§3.5).
+
+One axle of static load F_0 passes the excitation points y_j (spacing dy, the sleeper distance)
+and gives each an impulse F_0 dt, dt = dy / v_T, smoothed by the track filter H_F(ω) and delayed
+by t_j = y_j / v_T (formulas 19, 20). The displacement spectrum at the receiver (x, y = 0) is
+
+    u(x, ω) = F_0 dt Σ_j h(y_j) H_F(ω; k_j) H_S(x, y_j, ω) exp(−iω t_j),
+
+with the Hanning window h (formula 25) and the soil transfer function H_S (Appendix A). With an
+independent random support stiffness k_j = k_0 (1 + q·rand_j) per point (formula 24) write
+H_F(ω; k_j) = μ(ω) + δ_j(ω), μ = E[H_F], σ² = E|δ_j|². Then
+
+    u = μ(ω) F_0 dt Σ_j h_j H_S,j e^{−iωt_j}  +  F_0 dt Σ_j h_j H_S,j e^{−iωt_j} δ_j,
+        (quasi-static part)                      (scattered axle pulses)
+
+and the expected energy is |quasi-static|² + σ² (F_0 dt)² Σ_j h_j² |H_S,j|² (the reading notes'
+closed form): the cross term has zero mean. railvib computes both parts this way, and the paper's
+stochastic simulation (realisations of rand_j, a batched matrix product) as the reference method.
+
+Sleeper passage, counted once. Sampling the load at the sleeper distance makes the quasi-static
+sum a comb with lines at f = v_T / dy and harmonics (74 Hz at 160 km/h): the sleeper-passage
+excitation, which the paper counts separately as the effective irregularity s_D of the dynamic
+loads. railvib therefore evaluates the quasi-static part as the continuous integral over an
+infinitely long regular track (no comb, no window needed: the moving load is subsonic),
+
+    u_qs(x, ω) = μ(ω) F_0 (1/v_T) ∫ H_S(x, y, ω) e^{−iωy/v_T} dy = μ F_0 Ĥ_S(x, ω/v_T, ω) / v_T,
+
+in the wavenumber domain (:func:`moving_load_transfer`), and keeps the discrete points only for
+the scattered part, where the point spacing is physical (one random support per sleeper).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import special
+
+from ._validate import as_real_array, check_int, check_positive, check_range
+
+#: ξ x beyond which the quasi-static response is below e^{-60} of its static value and set to 0
+_EVANESCENT_LIMIT = 60.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class ExcitationPoints:
+    """The discrete excitation points of the track (paper §3.5.2).
+
+    Parameters
+    ----------
+    spacing : float
+        Distance dy between points, m (the sleeper distance, 0.6 m). Physical for the scattered
+        pulses: each point has its own random support.
+    length : float
+        Length L of the track section, m (100 m), symmetric about the receiver, with the Hanning
+        window cos²(π y / L) on the point terms (formula 25).
+    """
+
+    spacing: float = 0.6
+    length: float = 100.0
+
+    def __post_init__(self) -> None:
+        check_positive("spacing", self.spacing, unit="m")
+        check_positive("length", self.length, unit="m")
+        if self.length < 2.0 * self.spacing:
+            raise ValueError(
+                f"length must be at least 2 * spacing = {2 * self.spacing!r} m, got {self.length!r}"
+            )
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Point positions y_j = j·dy, |y_j| <= L/2, m."""
+        half = int(np.floor(0.5 * self.length / self.spacing + 1e-9))
+        return self.spacing * np.arange(-half, half + 1)
+
+    @property
+    def window(self) -> np.ndarray:
+        """Hanning weights h(y_j) = cos²(π y_j / L)."""
+        return np.cos(np.pi * self.positions / self.length) ** 2
+
+    @property
+    def count(self) -> int:
+        """Number of points (n + 1)."""
+        return int(self.positions.size)
+
+
+FilterFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""H_F(f, scale): the track filter at frequencies f (Hz) for support stiffness factors ``scale``
+(broadcast against f)."""
+
+
+def paper_filter(speed: float, *, cutoff: float = 13.0, reference_speed: float = 160 / 3.6):
+    """The simplified filter of formulas 17–18, H_F = 1 / (1 + (f / f_0)⁴).
+
+    f_0 = cutoff · (v_T / reference_speed) · scale^¼: the paper's 13 Hz for the ballast track at
+    160 km/h, proportional to the speed (ω_0 = v_T (k_S/EI)^¼) and to the fourth root of the
+    support stiffness factor.
+
+    Parameters
+    ----------
+    speed : float
+        Train speed v_T, m/s.
+    cutoff : float
+        f_0 at the reference speed, Hz.
+    reference_speed : float
+        Speed at which f_0 = cutoff, m/s.
+    """
+    speed = check_positive("speed", speed, unit="m/s")
+    f0 = check_positive("cutoff", cutoff, unit="Hz") * speed
+    f0 /= check_positive("reference_speed", reference_speed, unit="m/s")
+
+    def filter_function(f: np.ndarray, scale: np.ndarray) -> np.ndarray:
+        return (1.0 / (1.0 + (f / (f0 * np.asarray(scale) ** 0.25)) ** 4)).astype(complex)
+
+    return filter_function
+
+
+def filter_statistics(
+    filter_function: FilterFunction, f: np.ndarray, scatter: float, *, nodes: int = 48
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mean μ = E[H_F] and variance σ² = E|H_F − μ|² over k = k_0 (1 + q·rand), rand ~ U(−1, 1).
+
+    Gauss–Legendre quadrature in rand with ``nodes`` nodes: H_F is smooth in the stiffness for
+    q < 1: with 48 nodes mean and variance agree with 4× the nodes to 1e-5 (relative) for
+    q = 0.5 (tests/test_pulses.py).
+
+    Parameters
+    ----------
+    filter_function : callable
+        H_F(f, scale).
+    f : ndarray
+        Frequencies, Hz.
+    scatter : float
+        q, 1, in [0, 1).
+    nodes : int
+        Quadrature nodes.
+    """
+    q = check_range("stiffness_scatter", scatter, 0.0, 1.0, high_open=True)
+    nodes = check_int("nodes", nodes, 1, 4096)
+    if q == 0.0:
+        return filter_function(f, np.ones(1)), np.zeros(np.shape(f))
+    r, w = np.polynomial.legendre.leggauss(nodes)
+    values = filter_function(f[None, :], 1.0 + q * r[:, None])
+    mean = (0.5 * w) @ values
+    second = (0.5 * w) @ np.abs(values) ** 2
+    return mean, np.maximum(second - np.abs(mean) ** 2, 0.0)
+
+
+def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np.ndarray:
+    """Displacement spectrum at distance x per unit load moving along the track, m/N·s.
+
+    Ĥ_S(x, ξ, ω) / v_T with ξ = ω / v_T, where Ĥ_S(x, ξ, ω) = ∫ H_S(x, y, ω) e^{−iξy} dy
+    = (1/π) ∫_0^∞ H_zz(sqrt(ξ_x² + ξ²), ω) cos(ξ_x x) dξ_x: the quasi-static response of a point
+    load moving at a constant subsonic speed on the track centreline.
+
+    Accuracy: the asymptote A/κ of H_zz (A = κ H_zz at κ = 1e4·max(ξ, ω/100 m/s); for the top
+    layer A = (1 − ν)/G*) is integrated in closed form, (A/π) K_0(ξ x); the remainder, smaller
+    by (v_T / v_S)² and decaying like κ⁻³, is integrated by Gauss–Legendre panels on
+    ξ_x / ξ in (0, 16) (6 nodes per panel, 1280 panels), relative error below 1e-6 (tests compare
+    with 4× refinement and with the spatial sum of point-load transfer functions). Where
+    ξ x > 60 the result is set to 0 (below e^{−60} of the static value).
+
+    Parameters
+    ----------
+    soil : object
+        Anything with ``surface_compliance(xi, f)`` (half-space, layered soil).
+    x : array_like
+        Distances from the track, m, > 0, shape (n_x,).
+    f : array_like
+        Frequencies, Hz, > 0, shape (n_f,).
+    speed : float
+        Train speed v_T, m/s, below the slowest wave speed of the soil.
+
+    Returns
+    -------
+    ndarray of complex
+        Shape (n_x, n_f).
+    """
+    x = as_real_array("x", x, unit="m", low=0.0, low_open=True).ravel()
+    f = as_real_array("f", f, unit="Hz", low=0.0, low_open=True).ravel()
+    speed = check_positive("speed", speed, unit="m/s")
+    omega = 2.0 * np.pi * f
+    xi = omega / speed
+    s, w = _panel_rule(16.0, 1280, 6)
+    kappa = xi[:, None] * np.sqrt(s[None, :] ** 2 + 1.0)
+    compliance = soil.surface_compliance(kappa, f[:, None])
+    big = 1e4 * np.maximum(xi, omega / 100.0)
+    asymptote = big * soil.surface_compliance(big, f)
+    remainder = compliance - asymptote[:, None] / kappa
+    result = np.zeros((x.size, f.size), dtype=complex)
+    for i, distance in enumerate(x):
+        arg = xi * distance
+        live = arg < _EVANESCENT_LIMIT
+        oscillation = np.cos(arg[live, None] * s[None, :])
+        integral = xi[live] * np.sum(remainder[live] * oscillation * w, axis=1)
+        result[i, live] = (asymptote[live] * special.k0(arg[live]) + integral) / np.pi
+    return result / speed
+
+
+def _panel_rule(extent: float, panels: int, nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Gauss–Legendre rule on (0, extent)."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    h = extent / panels
+    left = h * np.arange(panels)[:, None]
+    return (left + 0.5 * h * (x + 1.0)).ravel(), np.tile(0.5 * h * w, panels)
+
+
+def point_transfer_table(
+    soil: object, x: np.ndarray, f: np.ndarray, points: ExcitationPoints
+) -> np.ndarray:
+    """H_S(sqrt(x² + y_j²), ω) for every distance, point and frequency, m/N; (n_x, n_j, n_f).
+
+    Evaluated once per distinct radius (the points are symmetric about the receiver).
+    """
+    y = points.positions
+    radius = np.sqrt(x[:, None] ** 2 + y[None, :] ** 2)
+    unique, inverse = np.unique(np.round(radius, 9), return_inverse=True)
+    table = soil.point_load_transfer(unique[:, None], f[None, :])
+    return table[inverse.reshape(radius.shape)]
+
+
+def scattered_energy_density(
+    transfer: np.ndarray,
+    variance: np.ndarray,
+    f: np.ndarray,
+    points: ExcitationPoints,
+    *,
+    axle_load: float,
+    speed: float,
+) -> np.ndarray:
+    """Expected |V|² of the scattered axle pulses of one axle, (m/s)²·s², (n_x, n_f).
+
+    σ²(ω) (F_0 dt)² Σ_j h_j² |H_S,j|² ω², dt = dy / v_T.
+    """
+    dt = points.spacing / speed
+    weights = points.window**2
+    summed = np.einsum("j,xjf->xf", weights, np.abs(transfer) ** 2)
+    omega = 2.0 * np.pi * f
+    return (axle_load * dt) ** 2 * variance * omega**2 * summed
+
+
+def scattered_realisations(
+    transfer: np.ndarray,
+    filter_function: FilterFunction,
+    mean: np.ndarray,
+    f: np.ndarray,
+    points: ExcitationPoints,
+    *,
+    scatter: float,
+    realisations: int,
+    rng: np.random.Generator,
+    axle_load: float,
+    speed: float,
+) -> np.ndarray:
+    """Velocity spectra of the scattered pulses for random supports, m/s·s, (n_r, n_x, n_f).
+
+    For each realisation r, rand_rj ~ U(−1, 1) per point, and
+    V_r(x, ω) = iω F_0 dt Σ_j h_j H_S(x, y_j, ω) e^{−iωt_j} (H_F(ω; 1 + q rand_rj) − μ(ω)):
+    one batched matrix product over points for all realisations, frequency by frequency.
+    """
+    y = points.positions
+    rand = rng.uniform(-1.0, 1.0, size=(realisations, y.size))
+    omega = 2.0 * np.pi * f
+    delay = np.exp(-1j * omega[None, :] * (y[:, None] / speed))
+    coefficients = transfer * (points.window[:, None] * delay)[None, :, :]
+    scale = 1.0 + scatter * rand
+    result = np.empty((realisations, transfer.shape[0], f.size), dtype=complex)
+    for start in range(0, f.size, 16):
+        part = slice(start, start + 16)
+        deviation = filter_function(f[None, None, part], scale[:, :, None]) - mean[part]
+        result[:, :, part] = np.einsum("xjf,rjf->rxf", coefficients[:, :, part], deviation)
+    dt = points.spacing / speed
+    return 1j * omega * axle_load * dt * result

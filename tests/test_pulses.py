@@ -1,0 +1,107 @@
+"""Axle pulses: filter statistics, the closed-form expectation against the stochastic simulation."""
+
+import numpy as np
+import pytest
+
+from railvib.pulses import (
+    ExcitationPoints,
+    filter_statistics,
+    paper_filter,
+    scattered_energy_density,
+    scattered_realisations,
+)
+
+SPEED = 160 / 3.6
+
+
+def test_excitation_points_follow_the_paper():
+    points = ExcitationPoints()
+    assert points.spacing == 0.6
+    assert points.positions[0] == pytest.approx(-points.positions[-1])
+    assert np.all(np.abs(points.positions) <= 50.0)
+    assert points.count == 167  # the paper: n = 168 points on 100 m
+    assert points.window[points.count // 2] == 1.0
+    assert np.all(points.window[[0, -1]] < 1e-3)
+
+
+def test_paper_filter_cut_off_scales_with_speed_and_stiffness():
+    h = paper_filter(SPEED)
+    assert abs(h(np.array(13.0), np.array(1.0))) == pytest.approx(0.5)
+    assert abs(paper_filter(SPEED / 2)(np.array(6.5), np.array(1.0))) == pytest.approx(0.5)
+    assert abs(h(np.array(13.0 * 2**0.25), np.array(2.0))) == pytest.approx(0.5)
+
+
+def test_filter_statistics_match_sampling_and_refinement():
+    h = paper_filter(SPEED)
+    f = np.linspace(1.0, 100.0, 60)
+    mean, variance = filter_statistics(h, f, 0.5)
+    fine_mean, fine_variance = filter_statistics(h, f, 0.5, nodes=192)
+    np.testing.assert_allclose(mean, fine_mean, rtol=1e-12)
+    np.testing.assert_allclose(variance, fine_variance, rtol=1e-5, atol=1e-16)
+    rng = np.random.default_rng(3)
+    scale = 1.0 + 0.5 * rng.uniform(-1, 1, size=(200_000, 1))
+    samples = h(f[None, :], scale)
+    np.testing.assert_allclose(mean, samples.mean(axis=0), atol=3e-3)
+    np.testing.assert_allclose(variance, samples.var(axis=0), atol=2e-3)
+    zero_mean, zero_variance = filter_statistics(h, f, 0.0)
+    np.testing.assert_allclose(zero_mean, h(f, np.ones(1)))
+    assert np.all(zero_variance == 0.0)
+
+
+def test_bad_scatter_is_refused():
+    with pytest.raises(ValueError, match=r"stiffness_scatter must lie in \[0, 1\)"):
+        filter_statistics(paper_filter(SPEED), np.ones(3), 1.0)
+
+
+def test_expected_scattered_energy_equals_realisation_average():
+    # any transfer table will do: the identity E|Σ c_j δ_j|² = σ² Σ |c_j|² is pure statistics
+    rng = np.random.default_rng(11)
+    points = ExcitationPoints(spacing=0.6, length=12.0)
+    f = np.array([5.0, 12.0, 20.0, 31.5])
+    transfer = rng.normal(size=(2, points.count, f.size)) + 1j * rng.normal(
+        size=(2, points.count, f.size)
+    )
+    h = paper_filter(SPEED)
+    mean, variance = filter_statistics(h, f, 0.5)
+    expected = scattered_energy_density(transfer, variance, f, points, axle_load=1e5, speed=SPEED)
+    realisations = scattered_realisations(
+        transfer,
+        h,
+        mean,
+        f,
+        points,
+        scatter=0.5,
+        realisations=20_000,
+        rng=np.random.default_rng(5),
+        axle_load=1e5,
+        speed=SPEED,
+    )
+    simulated = np.mean(np.abs(realisations) ** 2, axis=0)
+    # relative standard error of a mean of |.|^2 over 20000 nearly Gaussian samples: ~0.7 %
+    np.testing.assert_allclose(simulated, expected, rtol=0.04)
+    assert np.abs(np.mean(realisations, axis=0)).max() < 0.05 * np.sqrt(expected).max()
+
+
+def test_realisations_are_reproducible_for_a_seed():
+    points = ExcitationPoints(length=6.0)
+    f = np.array([10.0, 20.0])
+    transfer = np.ones((1, points.count, f.size), dtype=complex)
+    h = paper_filter(SPEED)
+    mean, _ = filter_statistics(h, f, 0.3)
+
+    def run(seed):
+        return scattered_realisations(
+            transfer,
+            h,
+            mean,
+            f,
+            points,
+            scatter=0.3,
+            realisations=4,
+            rng=np.random.default_rng(seed),
+            axle_load=1e5,
+            speed=SPEED,
+        )
+
+    np.testing.assert_array_equal(run(1), run(1))
+    assert not np.allclose(run(1), run(2))
