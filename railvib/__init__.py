@@ -4,8 +4,13 @@ The public API is re-exported here; the modules behind it are one per physical p
 All quantities are SI (m, s, N, kg, Hz for frequencies); complex results use exp(+iωt).
 """
 
+from . import bands
 from ._wavenumber import WavenumberQuadrature
 from .interaction import force_transfer, stiffness_transfer, vehicle_track_transfer
+from .irregularity import IrregularitySpectra
+from .passage import BandGrid
+from .predict import Prediction, predict
+from .pulses import ExcitationPoints
 from .support import CallableSupport, ContinuousSupport, WinklerSupport
 from .track import Beam, Coupling, Track, ballast_track, single_beam_track
 from .track_response import (
@@ -19,16 +24,22 @@ from .track_response import (
 from .vehicle import Vehicle
 
 __all__ = [
+    "BandGrid",
     "Beam",
     "CallableSupport",
     "ContinuousSupport",
     "Coupling",
+    "ExcitationPoints",
+    "IrregularitySpectra",
+    "Prediction",
     "Track",
     "Vehicle",
     "WavenumberQuadrature",
     "WinklerSupport",
     "ballast_track",
+    "bands",
     "force_transfer",
+    "predict",
     "single_beam_track",
     "static_track_stiffness",
     "stiffness_transfer",
