@@ -1,0 +1,150 @@
+"""Build dist/RailVib.fmu (FMI 2.0 co-simulation, pythonfmu) and optionally run it with fmpy.
+
+    python build_fmu.py                       # build and validate dist/RailVib.fmu
+    python build_fmu.py --run                 # build, then simulate it and print the band table
+    python build_fmu.py --run --scenario site_w --speed-kmh 100 --scatter 0.3 --distance 20
+
+The FMU holds the slave ``fmu_src/railvib_fmu.py``, its interface module
+``fmu_src/railvib_fmu_spec.py``, the ``railvib`` package and the ``models/`` folder under
+``resources/``: it runs in any Python 3.11+ that has numpy and scipy, without railvib installed.
+``--run`` simulates the built file in a fresh Python process whose import path holds neither
+this source tree nor an installed railvib ahead of the FMU's resources, so it exercises the FMU
+as shipped (it prints where railvib was imported from).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+SOURCE = ROOT / "fmu_src"
+SCRIPT = SOURCE / "railvib_fmu.py"
+HELPERS = (SOURCE / "railvib_fmu_spec.py",)
+RUNNER = SOURCE / "railvib_fmu_run.py"
+BUNDLED = (ROOT / "railvib", ROOT / "models")
+DEFAULT_DESTINATION = ROOT / "dist" / "RailVib.fmu"
+
+
+class BuildError(RuntimeError):
+    """The FMU could not be built, or the built FMU is not valid."""
+
+
+def build(destination: Path | str = DEFAULT_DESTINATION, *, validate: bool = True) -> Path:
+    """Build the FMU at ``destination`` (a ``.fmu`` path) and return its path.
+
+    ``railvib/`` and ``models/`` are copied without caches (``__pycache__``, ``*.pyc``) into a
+    staging folder that pythonfmu bundles under ``resources/``. With ``validate`` the model
+    description is checked with ``fmpy.validation.validate_fmu``; any problem is a BuildError.
+    """
+    from pythonfmu.builder import FmuBuilder
+
+    destination = Path(destination).resolve()
+    if destination.suffix != ".fmu":
+        raise BuildError(f"destination must be a .fmu file, got {destination}")
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    # The builder imports the slave to write its model description: railvib from this tree.
+    for path in (str(SOURCE), str(ROOT)):
+        if path not in sys.path:
+            sys.path.insert(0, path)
+    with tempfile.TemporaryDirectory(prefix="railvib_fmu_build_") as staging:
+        staging = Path(staging)
+        project_files = []
+        for folder in BUNDLED:
+            if not folder.is_dir():
+                raise BuildError(f"{folder} is missing: it must be bundled in the FMU")
+            target = staging / folder.name
+            shutil.copytree(folder, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+            project_files.append(target)
+        project_files.extend(HELPERS)
+        built = FmuBuilder.build_FMU(SCRIPT, dest=destination, project_files=project_files)
+    built = Path(built)
+    if validate:
+        from fmpy.validation import validate_fmu
+
+        problems = validate_fmu(str(built))
+        if problems:
+            raise BuildError(f"{built} is not a valid FMU:\n" + "\n".join(problems))
+    return built
+
+
+def run(fmu: Path, start_values: dict[str, object], *, stop_time: float = 1.0) -> int:
+    """Simulate ``fmu`` with ``start_values`` in a fresh process and print its band table.
+
+    The process runs ``fmu_src/railvib_fmu_run.py`` with ``python -P`` (no script directory on
+    the path), in a temporary working directory and without PYTHONPATH, so that ``import
+    railvib`` inside the FMU finds the bundled copy. Returns the process's exit status.
+    """
+    command = [sys.executable, "-P", str(RUNNER), str(fmu), "--stop-time", str(stop_time)]
+    for name, value in start_values.items():
+        command += ["--start", f"{name}={value}"]
+    environment = {
+        key: value
+        for key, value in os.environ.items()
+        if key not in ("PYTHONPATH", "RAILVIB_MODELS", "PYTHONSAFEPATH")
+    }
+    with tempfile.TemporaryDirectory(prefix="railvib_fmu_run_") as cwd:
+        return subprocess.run(command, cwd=cwd, env=environment, check=False).returncode
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        description="Build dist/RailVib.fmu; with --run, simulate it with fmpy and print the "
+        "one-third-octave band table."
+    )
+    parser.add_argument(
+        "--dest",
+        type=Path,
+        default=DEFAULT_DESTINATION,
+        help=f"where to write the FMU (default {DEFAULT_DESTINATION.relative_to(ROOT)})",
+    )
+    parser.add_argument("--no-validate", action="store_true", help="skip fmpy's validation")
+    parser.add_argument("--run", action="store_true", help="simulate the built FMU (fmpy)")
+    parser.add_argument("--scenario", default=None, help="scenario name (default: standard)")
+    parser.add_argument("--speed-kmh", type=float, default=None, help="train speed, km/h")
+    parser.add_argument("--scatter", type=float, default=None, help="stiffness scatter q, 1")
+    parser.add_argument("--distance", type=float, default=None, help="distance from track, m")
+    parser.add_argument("--wheelset-mass", type=float, default=None, help="kg (0 = scenario)")
+    parser.add_argument("--axle-load", type=float, default=None, help="N (0 = scenario)")
+    parser.add_argument(
+        "--realisations", type=int, default=None, help="0 = expectation, n = Monte-Carlo"
+    )
+    parser.add_argument("--seed", type=int, default=None, help="Monte-Carlo seed")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    arguments = _parser().parse_args(argv)
+    try:
+        fmu = build(arguments.dest, validate=not arguments.no_validate)
+    except BuildError as error:
+        print(f"build_fmu: {error}", file=sys.stderr)
+        return 1
+    print(f"built {fmu}", flush=True)
+    if not arguments.run:
+        return 0
+    start_values: dict[str, object] = {}
+    if arguments.speed_kmh is not None:
+        start_values["train_speed"] = arguments.speed_kmh / 3.6
+    for option, name in (
+        ("scenario", "scenario"),
+        ("scatter", "stiffness_scatter"),
+        ("distance", "distance"),
+        ("wheelset_mass", "wheelset_mass"),
+        ("axle_load", "axle_load"),
+        ("realisations", "realisations"),
+        ("seed", "seed"),
+    ):
+        value = getattr(arguments, option)
+        if value is not None:
+            start_values[name] = value
+    return run(fmu, start_values)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

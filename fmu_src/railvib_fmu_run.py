@@ -1,0 +1,172 @@
+"""Simulate a RailVib FMU with fmpy and print its one-third-octave band table (or JSON).
+
+    python -P fmu_src/railvib_fmu_run.py dist/RailVib.fmu --start train_speed=30 --json
+
+Meant for a fresh process (``build_fmu.py --run`` and the tests start it with ``python -P`` in a
+temporary directory, without PYTHONPATH): it imports nothing from the railvib source tree, so
+``import railvib`` inside the FMU finds the copy bundled in the FMU's ``resources/``. The report
+says where railvib came from.
+
+The FMU is instantiated with debug logging on and every message it logs is collected. The run
+succeeds (exit status 0) if the simulation reached the stop time and no message has an error
+status; otherwise the messages are printed to stderr and the exit status is 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+from pathlib import Path
+
+#: fmi2Status values from which a logged message counts as a failure (error, fatal).
+FAILURE_STATUS = 3
+
+COLUMNS = (
+    ("f_centre", "f / Hz"),
+    ("v_total", "v_total / (m/s)"),
+    ("v_dynamic", "v_dynamic / (m/s)"),
+    ("v_static", "v_static / (m/s)"),
+    ("F_dynamic", "F_dynamic / N"),
+)
+
+
+def parse_start_values(model_description, items: list[str]) -> dict[str, object]:
+    """``name=value`` strings to typed start values (Real, Integer, String from the FMU)."""
+    types = {variable.name: variable.type for variable in model_description.modelVariables}
+    values: dict[str, object] = {}
+    for item in items:
+        name, separator, text = item.partition("=")
+        if not separator or name not in types:
+            raise SystemExit(f"--start {item!r}: expected NAME=VALUE with NAME a variable")
+        kind = types[name]
+        values[name] = float(text) if kind == "Real" else int(text) if kind == "Integer" else text
+    return values
+
+
+def simulate(fmu: str | Path, start_values: dict[str, object], *, stop_time: float = 1.0) -> dict:
+    """Run ``fmu`` from 0 to ``stop_time`` in one communication step; return a report dict.
+
+    The report holds the outputs and the Real/Integer parameters at the last time, the last
+    time and whether it equals the stop time (fmpy stops early, without an exception, when a
+    step returns fmi2Discard), every logged message, a failure of an FMI call (``error``), and
+    the file railvib was imported from.
+    """
+    from fmpy import extract, read_model_description, simulate_fmu
+
+    fmu = Path(fmu).resolve()
+    model_description = read_model_description(str(fmu))
+    variables = model_description.modelVariables
+    outputs = [v.name for v in variables if v.causality == "output"]
+    parameters = [v.name for v in variables if v.causality == "parameter" and v.type != "String"]
+    messages: list[dict] = []
+
+    def logger(_environment, _instance, status, category, message):
+        messages.append(
+            {
+                "status": int(status),
+                "category": (category or b"").decode("utf-8", "replace"),
+                "message": (message or b"").decode("utf-8", "replace"),
+            }
+        )
+
+    unzipdir = extract(str(fmu))
+    report: dict = {
+        "fmu": str(fmu),
+        "unzipdir": str(Path(unzipdir).resolve()),
+        "start_values": start_values,
+        "stop_time": stop_time,
+        "last_time": None,
+        "complete": False,
+        "outputs": {},
+        "parameters": {},
+        "messages": messages,
+        "error": None,
+    }
+    try:
+        result = simulate_fmu(
+            unzipdir,
+            start_values=start_values,
+            output=outputs + parameters,
+            stop_time=stop_time,
+            output_interval=stop_time,
+            debug_logging=True,
+            logger=logger,
+        )
+        last = result[-1]
+        report["last_time"] = float(last["time"])
+        report["complete"] = math.isclose(report["last_time"], stop_time)
+        report["outputs"] = {name: float(last[name]) for name in outputs}
+        report["parameters"] = {name: float(last[name]) for name in parameters}
+    except Exception as error:  # an FMI call failed: report it, do not hide it
+        report["error"] = f"{type(error).__name__}: {error}"
+    module = sys.modules.get("railvib")
+    report["railvib_file"] = getattr(module, "__file__", None)
+    shutil.rmtree(unzipdir, ignore_errors=True)
+    return report
+
+
+def succeeded(report: dict) -> bool:
+    """True if the run reached its stop time, no FMI call failed and nothing logged an error."""
+    failures = [m for m in report["messages"] if m["status"] >= FAILURE_STATUS]
+    return report["complete"] and report["error"] is None and not failures
+
+
+def table(report: dict) -> str:
+    """The band table of a report: band centre, v_total, v_dynamic, v_static, F_dynamic."""
+    outputs = report["outputs"]
+    parameters = report["parameters"]
+    scenario = report["start_values"].get("scenario", "standard")
+    speed = parameters["train_speed"]
+    lines = [
+        f"{Path(report['fmu']).name}: scenario {scenario}, train speed {speed * 3.6:g} km/h "
+        f"({speed:.6g} m/s), stiffness scatter q = {parameters['stiffness_scatter']:g}, "
+        f"distance {parameters['distance']:g} m",
+        f"railvib imported from {report['railvib_file']}",
+        " ".join(f"{label:>17}" for _, label in COLUMNS),
+    ]
+    band = 1
+    while f"f_centre[{band}]" in outputs:
+        values = [outputs[f"{name}[{band}]"] for name, _ in COLUMNS]
+        lines.append(f"{values[0]:17.4f} " + " ".join(f"{value:17.4e}" for value in values[1:]))
+        band += 1
+    lines.append(f"{'v_rms':>17} {outputs['v_rms']:17.4e}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("fmu", type=Path)
+    parser.add_argument("--start", action="append", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--stop-time", type=float, default=1.0)
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    arguments = parser.parse_args(argv)
+
+    from fmpy import read_model_description
+
+    start_values = parse_start_values(read_model_description(str(arguments.fmu)), arguments.start)
+    report = simulate(arguments.fmu, start_values, stop_time=arguments.stop_time)
+    if arguments.json:
+        print(json.dumps(report))
+        return 0 if succeeded(report) else 1
+    if succeeded(report):
+        print(table(report))
+        return 0
+    if not report["complete"]:
+        print(
+            f"the simulation stopped at t = {report['last_time']} s before the stop time "
+            f"{report['stop_time']} s",
+            file=sys.stderr,
+        )
+    if report["error"]:
+        print(report["error"], file=sys.stderr)
+    for message in report["messages"]:
+        if message["status"] >= FAILURE_STATUS:
+            print(f"[{message['category']}] {message['message']}", file=sys.stderr)
+    return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,336 @@
+"""The RailVib FMU's interface: variables, ranges, units, checks and the XML they need.
+
+One table (:data:`PARAMETERS`, :data:`OUTPUTS`) drives the slave's variable registration, the
+range checks of its setters and the attributes that pythonfmu 0.7 cannot write itself (``unit``,
+``min``, ``max``, ``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``).
+
+Kept apart from ``railvib_fmu.py`` so that the build script, the tests and the README table can
+read the interface without importing pythonfmu's slave machinery; the module name is unique so
+that it cannot collide with another FMU's modules in one process.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from xml.etree.ElementTree import Element, SubElement
+
+#: Model name and FMI model identifier (the shared library is binaries/<platform>/RailVib.so).
+MODEL_NAME = "RailVib"
+
+#: Number of one-third-octave bands, 1 ... 250 Hz.
+N_BANDS = 25
+
+#: Default train speed: 160 km/h.
+DEFAULT_SPEED = 160.0 / 3.6
+
+#: Largest Integer the FMI 2 Integer type (fmi2Integer, int32) holds.
+INT32_MAX = 2**31 - 1
+
+#: SI base-unit exponents of every unit used, and display units (name, factor) of some.
+UNITS: dict[str, dict[str, int]] = {
+    "m/s": {"m": 1, "s": -1},
+    "m": {"m": 1},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "kg": {"kg": 1},
+    "Hz": {"s": -1},
+    "1": {},
+}
+DISPLAY_UNITS: dict[str, tuple[tuple[str, float], ...]] = {
+    "m/s": (("km/h", 3.6),),
+    "N": (("kN", 1e-3),),
+}
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of the FMU.
+
+    ``kind`` is the FMI type (``Real``, ``Integer`` or ``String``); ``low`` and ``high`` the
+    closed range (Real and Integer); ``choices`` a callable listing the valid strings (String).
+    ``tunable`` parameters may change between steps; the others only before initialisation.
+    """
+
+    name: str
+    kind: str
+    start: object
+    description: str
+    unit: str | None = None
+    low: float | None = None
+    high: float | None = None
+    tunable: bool = False
+    display_unit: str | None = None
+
+    def range_text(self) -> str:
+        unit = f" {self.unit}" if self.unit and self.unit != "1" else ""
+        if self.kind == "Integer":
+            return f"[{self.low}, {self.high}]"
+        return f"[{self.low:g}, {self.high:g}]{unit}"
+
+    def format(self, value: object) -> str:
+        """``value`` as the messages show it (with the unit)."""
+        unit = f" {self.unit}" if self.unit and self.unit != "1" else ""
+        if self.kind == "String":
+            return repr(value)
+        if self.kind == "Real" and isinstance(value, float):
+            return f"{value:.6g}{unit}"
+        return f"{value!r}{unit}"
+
+    def check(self, value: object) -> object:
+        """``value`` converted to the parameter's Python type; ValueError names name, value, range.
+
+        Strings are checked only for their type here; the slave checks the name of a scenario.
+        """
+        if self.kind == "String":
+            if not isinstance(value, str) or not value:
+                raise ValueError(f"{self.name} = {value!r} refused: must be a non-empty string")
+            return value
+        if self.kind == "Integer":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ValueError(
+                    f"{self.name} = {value!r} refused: must be an integer in {self.range_text()}"
+                )
+        else:
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(
+                    f"{self.name} = {value!r} refused: must be a real number in {self.range_text()}"
+                )
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(
+                    f"{self.name} = {value!r} refused: not a finite number; must lie in "
+                    f"{self.range_text()}"
+                )
+        if not self.low <= value <= self.high:
+            raise ValueError(
+                f"{self.name} = {self.format(value)} refused: outside its range {self.range_text()}"
+            )
+        return value
+
+
+PARAMETERS: tuple[Parameter, ...] = (
+    Parameter(
+        "train_speed",
+        "Real",
+        DEFAULT_SPEED,
+        "Train speed v_T (160 km/h = 44.44 m/s); must also stay below 0.85 of the slowest "
+        "shear-wave velocity of the scenario's soil",
+        unit="m/s",
+        low=1.0,
+        high=100.0,
+        tunable=True,
+        display_unit="km/h",
+    ),
+    Parameter(
+        "stiffness_scatter",
+        "Real",
+        0.5,
+        "Scatter q of the track-support stiffness: k_0 (1 + q rand), rand uniform in (-1, 1)",
+        unit="1",
+        low=0.0,
+        high=0.95,
+        tunable=True,
+    ),
+    Parameter(
+        "distance",
+        "Real",
+        10.0,
+        "Distance x of the receiver from the track centre line",
+        unit="m",
+        low=1.0,
+        high=200.0,
+        tunable=True,
+    ),
+    Parameter(
+        "scenario",
+        "String",
+        "standard",
+        "Name of the model set in models/scenarios/ (track, soil, train): 'standard' = ballast "
+        "track on a homogeneous soil, 'site_w' = the layered soil of site W",
+    ),
+    Parameter(
+        "wheelset_mass",
+        "Real",
+        0.0,
+        "Unsprung mass per axle m_W; 0 = the scenario's vehicle",
+        unit="kg",
+        low=0.0,
+        high=10000.0,
+    ),
+    Parameter(
+        "axle_load",
+        "Real",
+        0.0,
+        "Static axle load F_0; 0 = the scenario's vehicle",
+        unit="N",
+        low=0.0,
+        high=500e3,
+        display_unit="kN",
+    ),
+    Parameter(
+        "realisations",
+        "Integer",
+        0,
+        "Scattered axle pulses: 0 = closed-form expectation over random supports (exact, "
+        "no noise); n >= 1 = Monte-Carlo mean of n random supports (the paper's method)",
+        low=0,
+        high=100_000,
+    ),
+    Parameter(
+        "seed",
+        "Integer",
+        1,
+        "Seed of the random generator of the Monte-Carlo supports (same seed, same result)",
+        low=0,
+        high=INT32_MAX,
+    ),
+)
+
+PARAMETER = {parameter.name: parameter for parameter in PARAMETERS}
+
+
+@dataclass(frozen=True)
+class Output:
+    """One output of the FMU; ``banded`` outputs exist once per band, as ``name[1..25]``."""
+
+    name: str
+    unit: str
+    description: str
+    banded: bool = True
+    constant: bool = False
+
+    def names(self) -> list[str]:
+        if not self.banded:
+            return [self.name]
+        return [f"{self.name}[{i}]" for i in range(1, N_BANDS + 1)]
+
+
+OUTPUTS: tuple[Output, ...] = (
+    Output("f_centre", "Hz", "Exact centre frequency of one-third-octave band {i}", constant=True),
+    Output(
+        "v_total",
+        "m/s",
+        "Ground velocity in band {i} (rms over T_ref = 2 s), all sources (energy sum of "
+        "v_static and v_dynamic)",
+    ),
+    Output("v_dynamic", "m/s", "Ground velocity in band {i} from the dynamic axle loads"),
+    Output(
+        "v_static",
+        "m/s",
+        "Ground velocity in band {i} from the static axle loads (quasi-static and scattered "
+        "axle pulses)",
+    ),
+    Output("F_dynamic", "N", "Dynamic axle load in band {i} (all irregularities together)"),
+    Output("v_rms", "m/s", "Ground velocity, all bands together", banded=False),
+)
+
+
+def output_description(output: Output, band: int | None) -> str:
+    """The description of ``output`` (of band ``band``, 1-based, for banded outputs)."""
+    if band is None:
+        return output.description
+    return output.description.format(i=band)
+
+
+# ----------------------------------------------------------------------------------------------
+# XML: what pythonfmu 0.7 does not write
+# ----------------------------------------------------------------------------------------------
+
+
+def _number(value: float) -> str:
+    return f"{value:.16g}"
+
+
+def unit_definitions() -> Element:
+    """``<UnitDefinitions>`` for every unit in :data:`UNITS`."""
+    element = Element("UnitDefinitions")
+    for name, exponents in UNITS.items():
+        unit = SubElement(element, "Unit", {"name": name})
+        SubElement(unit, "BaseUnit", {key: str(value) for key, value in exponents.items()})
+        for display, factor in DISPLAY_UNITS.get(name, ()):
+            SubElement(unit, "DisplayUnit", {"name": display, "factor": _number(factor)})
+    return element
+
+
+def type_attributes() -> dict[str, dict[str, str]]:
+    """Extra attributes of the type element (``<Real>``, ``<Integer>``) per variable name."""
+    attributes: dict[str, dict[str, str]] = {}
+    for parameter in PARAMETERS:
+        extra: dict[str, str] = {}
+        if parameter.unit is not None:
+            extra["unit"] = parameter.unit
+        if parameter.display_unit is not None:
+            extra["displayUnit"] = parameter.display_unit
+        if parameter.low is not None:
+            text = _number if parameter.kind == "Real" else str
+            extra["min"] = text(parameter.low)
+            extra["max"] = text(parameter.high)
+        attributes[parameter.name] = extra
+    for output in OUTPUTS:
+        for name in output.names():
+            extra = {"unit": output.unit}
+            if output.unit != "Hz":
+                extra["min"] = "0"
+            attributes[name] = extra
+    return attributes
+
+
+def decorate(root: Element) -> Element:
+    """Add units, ranges, ``<UnitDefinitions>`` and ``<InitialUnknowns>`` to pythonfmu's XML.
+
+    ``root`` is the ``<fmiModelDescription>`` element of ``Fmi2Slave.to_xml``; it is changed in
+    place and returned. The element order of FMI 2.0 is kept: ``<UnitDefinitions>`` follows
+    ``<CoSimulation>``, ``<InitialUnknowns>`` follows ``<Outputs>``.
+    """
+    children = list(root)
+    cosimulation = root.find("CoSimulation")
+    root.insert(children.index(cosimulation) + 1, unit_definitions())
+
+    extra = type_attributes()
+    variables = root.find("ModelVariables")
+    calculated = []
+    for index, variable in enumerate(variables, start=1):
+        name = variable.get("name")
+        type_element = variable[0]
+        for key, value in extra.get(name, {}).items():
+            type_element.set(key, value)
+        if variable.get("causality") == "output" and variable.get("variability") != "constant":
+            calculated.append(index)
+
+    structure = root.find("ModelStructure")
+    outputs = structure.find("Outputs")
+    unknowns = Element("InitialUnknowns")
+    for index in calculated:
+        SubElement(unknowns, "Unknown", {"index": str(index)})
+    position = list(structure).index(outputs) + 1 if outputs is not None else 0
+    structure.insert(position, unknowns)
+    return root
+
+
+def variable_table() -> list[tuple[str, str, str, str, str, str]]:
+    """(name, causality, variability, unit, range, description) rows, for the README."""
+    rows = []
+    for parameter in PARAMETERS:
+        rows.append(
+            (
+                parameter.name,
+                "parameter",
+                "tunable" if parameter.tunable else "fixed",
+                parameter.unit or "",
+                parameter.range_text() if parameter.low is not None else "scenario names",
+                parameter.description,
+            )
+        )
+    for output in OUTPUTS:
+        name = f"{output.name}[1..{N_BANDS}]" if output.banded else output.name
+        rows.append(
+            (
+                name,
+                "output",
+                "constant" if output.constant else "discrete",
+                output.unit,
+                "",
+                output_description(output, None).replace("{i}", "i"),
+            )
+        )
+    return rows
