@@ -95,6 +95,8 @@ class WavenumberQuadrature:
 
 
 DEFAULT_QUADRATURE = WavenumberQuadrature()
+#: for the smooth static integrand of formula 15 (no propagating waves)
+STATIC_QUADRATURE = WavenumberQuadrature(panel_width=0.05)
 
 #: frequencies evaluated together, to bound the memory of the (frequency × node) arrays
 FREQUENCY_CHUNK = 32

@@ -13,6 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ._memo import memoize
 from ._validate import check_int
 from .bands import band_centres, band_edges, nominal_centres
 from .vehicle import Vehicle
@@ -104,6 +105,11 @@ def train_band_integrals(
     ndarray
         Band integrals, unit of g times Hz, shape ``values.shape[:-1] + (n_bands,)``.
     """
-    left, right = vehicle.sequence_cell_weights(grid.frequencies, speed)
+    left, right = _sequence_weights(vehicle, grid.frequencies, speed)
     cells = values[..., :-1] * left + values[..., 1:] * right
     return grid.band_sums(cells)
+
+
+@memoize(maxsize=32)
+def _sequence_weights(vehicle: Vehicle, f: np.ndarray, speed: float):
+    return vehicle.sequence_cell_weights(f, speed)

@@ -71,7 +71,11 @@ class Prediction:
     total, static, dynamic : ndarray
         Band rms velocity, m/s: total = energy sum of static and dynamic.
     quasi_static, scattered : ndarray
-        The two parts of ``static``, m/s (regular-track response and scattered axle pulses).
+        The two parts of ``static``, m/s: the regular-track response with the mean filter, and
+        the scattered axle pulses. ``static² = quasi_static² + scattered²`` holds exactly for
+        the expectation; for the stochastic simulation ``static`` is the realisation average of
+        the whole response (the paper's result) and ``scattered`` that of the scattered part
+        alone, so the identity holds up to the simulation's noise in the cross term.
     dynamic_load : ndarray
         Dynamic axle load F_T per band (force on the rail), N, shape (n_bands,).
     dynamic_load_components : dict
@@ -182,8 +186,10 @@ def predict(
     pulse_filter : {"track", "paper"}
         Axle-pulse filter H_F: the track model's H_sT (formula 16), or the paper's simplified
         1/(1 + (f/f_0)⁴) with f_0 = 13 Hz at 160 km/h (formulas 17–18).
-    support : {"continuous", "winkler"}
-        How the soil supports the track in the track model.
+    support : {"continuous", "winkler"} or support
+        How the soil supports the track in the track model: its continuous strip stiffness, its
+        fitted Winkler approximation, or an explicit support (``railvib.WinklerSupport``, a
+        function k_S(ω, ξ) in N/m²) that replaces the soil under the track only.
     reference_time : float
         T_ref of the band values, s (2 s = 1 / 0.5 Hz, formula 23).
     grid : BandGrid, optional
@@ -207,6 +213,9 @@ def predict(
     x = x.ravel()
     if method not in ("expectation", "monte-carlo"):
         raise ValueError(f"method must be 'expectation' or 'monte-carlo', got {method!r}")
+    track_soil, support = (soil, support) if isinstance(support, str) else (support, "continuous")
+    if support not in ("continuous", "winkler"):
+        raise ValueError(f"support must be 'continuous' or 'winkler', got {support!r}")
     if pulse_filter not in ("track", "paper"):
         raise ValueError(f"pulse_filter must be 'track' or 'paper', got {pulse_filter!r}")
     realisations = check_int("realisations", realisations, 1, 100_000)
@@ -218,7 +227,7 @@ def predict(
     report(0.0, "soil transfer functions")
     transfer = point_transfer_table(soil, x, f, points)
     report(0.3, "quasi-static response")
-    filter_function = _filter_function(pulse_filter, track, soil, speed, support)
+    filter_function = _filter_function(pulse_filter, track, track_soil, speed, support)
     mean, variance = filter_statistics(filter_function, f, q)
     omega = 2.0 * np.pi * f
     v_quasi = 1j * omega * vehicle.axle_load * mean * moving_load_transfer(soil, x, f, speed)
@@ -229,8 +238,9 @@ def predict(
         )
         quasi_energy = 2.0 * train_band_integrals(grid, np.abs(v_quasi) ** 2, vehicle, speed)
         scattered_energy = 2.0 * train_band_integrals(grid, scattered_density, vehicle, speed)
+        static_energy = quasi_energy + scattered_energy
     else:
-        quasi_energy, scattered_energy = _monte_carlo_energies(
+        quasi_energy, scattered_energy, static_energy = _monte_carlo_energies(
             transfer,
             filter_function,
             mean,
@@ -246,7 +256,7 @@ def predict(
         )
     report(0.8, "dynamic loads")
     loads, load_components, dynamic_energy = _dynamic_loads(
-        track, soil, vehicle, irregularities, points, transfer, grid, speed, support
+        track, track_soil, vehicle, irregularities, points, transfer, grid, speed, support
     )
     report(1.0, "done")
 
@@ -257,8 +267,8 @@ def predict(
     quasi = band_value(quasi_energy)
     scattered = band_value(scattered_energy)
     dynamic = band_value(dynamic_energy)
-    static = band_value(quasi_energy + scattered_energy)
-    total = band_value(quasi_energy + scattered_energy + dynamic_energy)
+    static = band_value(static_energy)
+    total = band_value(static_energy + dynamic_energy)
     return Prediction(
         band_centres=grid.centres,
         nominal_centres=grid.nominal,
@@ -277,7 +287,7 @@ def predict(
             "seed": seed,
             "stiffness_scatter": q,
             "pulse_filter": pulse_filter,
-            "support": support,
+            "support": support if track_soil is soil else repr(track_soil),
             "reference_time": reference_time,
             "points_per_band": grid.points_per_band,
             "track": track.name,
@@ -375,6 +385,7 @@ def _monte_carlo_energies(
     f = grid.frequencies
     quasi_energy = 2.0 * train_band_integrals(grid, np.abs(v_quasi) ** 2, vehicle, speed)
     scattered_energy = np.zeros_like(quasi_energy)
+    static_energy = np.zeros_like(quasi_energy)
     batch = 10
     for start in range(0, realisations, batch):
         count = min(batch, realisations - start)
@@ -391,10 +402,13 @@ def _monte_carlo_energies(
             speed=speed,
         )
         total = np.abs(v_quasi[None] + v_scattered) ** 2
-        energy = 2.0 * train_band_integrals(grid, total, vehicle, speed)
-        scattered_energy += np.sum(energy - quasi_energy[None], axis=0)
+        static_energy += np.sum(2.0 * train_band_integrals(grid, total, vehicle, speed), axis=0)
+        scattered = np.abs(v_scattered) ** 2
+        scattered_energy += np.sum(
+            2.0 * train_band_integrals(grid, scattered, vehicle, speed), axis=0
+        )
         report(0.4 + 0.4 * (start + count) / realisations, f"realisation {start + count}")
-    return quasi_energy, scattered_energy / realisations
+    return quasi_energy, scattered_energy / realisations, static_energy / realisations
 
 
 def _dynamic_loads(track, soil, vehicle, irregularities, points, transfer, grid, speed, support):

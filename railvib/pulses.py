@@ -37,10 +37,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
+from ._memo import memoize
 from ._validate import as_real_array, check_int, check_positive, check_range
 
 #: ξ x beyond which the quasi-static response is below e^{-60} of its static value and set to 0
 _EVANESCENT_LIMIT = 60.0
+#: Gauss–Legendre panels (6 nodes) of the moving-load integral on ξ_x/ξ in (0, 16)
+_MOVING_LOAD_PANELS = 320
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -147,6 +150,7 @@ def filter_statistics(
     return mean, np.maximum(second - np.abs(mean) ** 2, 0.0)
 
 
+@memoize()
 def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np.ndarray:
     """Displacement spectrum at distance x per unit load moving along the track, m/N·s.
 
@@ -157,9 +161,10 @@ def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np
     Accuracy: the asymptote A/κ of H_zz (A = κ H_zz at κ = 1e4·max(ξ, ω/100 m/s); for the top
     layer A = (1 − ν)/G*) is integrated in closed form, (A/π) K_0(ξ x); the remainder, smaller
     by (v_T / v_S)² and decaying like κ⁻³, is integrated by Gauss–Legendre panels on
-    ξ_x / ξ in (0, 16) (6 nodes per panel, 1280 panels), relative error below 1e-6 (tests compare
-    with 4× refinement and with the spatial sum of point-load transfer functions). Where
-    ξ x > 60 the result is set to 0 (below e^{−60} of the static value).
+    ξ_x / ξ in (0, 16) (6 nodes per panel, 320 panels: 12 nodes per period of cos(ξ_x x) at the
+    largest ξ x = 60), relative error below 1e-6 (tests compare with 4× refinement and with the
+    spatial sum of point-load transfer functions). Where ξ x > 60 the result is set to 0 (below
+    e^{−60} of the static value).
 
     Parameters
     ----------
@@ -180,21 +185,26 @@ def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np
     x = as_real_array("x", x, unit="m", low=0.0, low_open=True).ravel()
     f = as_real_array("f", f, unit="Hz", low=0.0, low_open=True).ravel()
     speed = check_positive("speed", speed, unit="m/s")
-    omega = 2.0 * np.pi * f
-    xi = omega / speed
-    s, w = _panel_rule(16.0, 1280, 6)
-    kappa = xi[:, None] * np.sqrt(s[None, :] ** 2 + 1.0)
-    compliance = soil.surface_compliance(kappa, f[:, None])
-    big = 1e4 * np.maximum(xi, omega / 100.0)
-    asymptote = big * soil.surface_compliance(big, f)
-    remainder = compliance - asymptote[:, None] / kappa
     result = np.zeros((x.size, f.size), dtype=complex)
+    live = 2.0 * np.pi * f * x.min() / speed < _EVANESCENT_LIMIT
+    if not np.any(live):
+        return result
+    f_live = f[live]
+    xi = 2.0 * np.pi * f_live / speed
+    s, w = _panel_rule(16.0, _MOVING_LOAD_PANELS, 6)
+    kappa = xi[:, None] * np.sqrt(s[None, :] ** 2 + 1.0)
+    compliance = soil.surface_compliance(kappa, f_live[:, None])
+    big = 1e4 * np.maximum(xi, 2.0 * np.pi * f_live / 100.0)
+    asymptote = big * soil.surface_compliance(big, f_live)
+    remainder = (compliance - asymptote[:, None] / kappa) * w
+    columns = np.nonzero(live)[0]
     for i, distance in enumerate(x):
         arg = xi * distance
-        live = arg < _EVANESCENT_LIMIT
-        oscillation = np.cos(arg[live, None] * s[None, :])
-        integral = xi[live] * np.sum(remainder[live] * oscillation * w, axis=1)
-        result[i, live] = (asymptote[live] * special.k0(arg[live]) + integral) / np.pi
+        near = arg < _EVANESCENT_LIMIT
+        oscillation = np.cos(arg[near, None] * s[None, :])
+        integral = xi[near] * np.sum(remainder[near] * oscillation, axis=1)
+        value = (asymptote[near] * special.k0(arg[near]) + integral) / np.pi
+        result[i, columns[near]] = value
     return result / speed
 
 
@@ -206,6 +216,7 @@ def _panel_rule(extent: float, panels: int, nodes: int) -> tuple[np.ndarray, np.
     return (left + 0.5 * h * (x + 1.0)).ravel(), np.tile(0.5 * h * w, panels)
 
 
+@memoize(maxsize=8)
 def point_transfer_table(
     soil: object, x: np.ndarray, f: np.ndarray, points: ExcitationPoints
 ) -> np.ndarray:

@@ -22,6 +22,7 @@ from typing import Literal, Protocol
 
 import numpy as np
 
+from ._memo import memoize
 from ._validate import check_non_negative, check_positive
 
 SupportKind = Literal["continuous", "winkler"]
@@ -153,6 +154,7 @@ def winkler_support(
     return WinklerSupport(stiffness=float(stiffness), damping=float(damping))
 
 
+@memoize(maxsize=64)
 def track_support(
     soil: object, *, width: float, bending_stiffness: float, kind: SupportKind = "continuous"
 ) -> Support:

@@ -11,8 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._memo import memoize
 from ._validate import as_frequencies, as_real_array, check_positive
-from ._wavenumber import DEFAULT_QUADRATURE, FREQUENCY_CHUNK, WavenumberQuadrature
+from ._wavenumber import (
+    DEFAULT_QUADRATURE,
+    FREQUENCY_CHUNK,
+    STATIC_QUADRATURE,
+    WavenumberQuadrature,
+)
 from .support import Support, SupportKind, track_support
 from .track import ReducedTrack, Track, chain_response
 
@@ -63,6 +69,7 @@ def _compliance_at_contact(
     return result
 
 
+@memoize()
 def track_compliance(
     track: Track,
     soil: object,
@@ -222,6 +229,7 @@ def support_filter(
     return result
 
 
+@memoize()
 def stiffness_variation_filter(
     track: Track,
     soil: object,
@@ -229,7 +237,7 @@ def stiffness_variation_filter(
     speed: float,
     *,
     support: SupportKind = "continuous",
-    quadrature: WavenumberQuadrature = DEFAULT_QUADRATURE,
+    quadrature: WavenumberQuadrature = STATIC_QUADRATURE,
 ) -> np.ndarray:
     """Effective rail irregularity per relative support variation and per axle load, m/N.
 
@@ -245,7 +253,8 @@ def stiffness_variation_filter(
     track, soil, f, speed, support
         As :func:`support_filter`.
     quadrature : WavenumberQuadrature
-        Wavenumber quadrature.
+        Wavenumber quadrature (the integrand is static and smooth: the default panels of 0.05
+        ξ_c give a relative error below 1e-7 of the peak value, tests/test_track.py).
     """
     f = as_frequencies(f)
     speed = check_positive("speed", speed, unit="m/s")

@@ -238,3 +238,27 @@ def test_support_scale_shifts_the_cut_off_by_its_fourth_root(beam):
     assert computed.shape == (3, f.size)
     for row, a in zip(computed, scale.ravel(), strict=True):
         np.testing.assert_allclose(row, ref.filter_function(2 * np.pi * f, SPEED, a * K, EI))
+
+
+def test_static_quadrature_of_the_stiffness_variation_is_converged():
+    support = railvib.WinklerSupport(stiffness=4.5e8, damping=2e6)
+    f = np.geomspace(0.9, 282.0, 120)
+    for track in (
+        railvib.ballast_track(),
+        railvib.ballast_track(sleeper_pad_stiffness=10e6, bending_stiffness_factor=100.0),
+    ):
+        for speed in (17.5, SPEED):
+            default = railvib.stiffness_variation_filter(track, support, f, speed)
+            fine = railvib.stiffness_variation_filter(
+                track, support, f, speed, quadrature=railvib.WavenumberQuadrature().refined(2)
+            )
+            assert np.max(np.abs(default - fine)) < 1e-7 * np.max(np.abs(fine))
+
+
+def test_cached_results_are_read_only(winkler):
+    track = railvib.ballast_track()
+    first = railvib.track_compliance(track, winkler, np.array([1.0, 2.0]))
+    second = railvib.track_compliance(track, winkler, np.array([1.0, 2.0]))
+    assert first is second
+    with pytest.raises(ValueError):
+        first[0] = 0.0
