@@ -2,26 +2,32 @@
 
 A thin shell over :func:`railvib.predict`: the parameters are the arguments of one prediction
 (train speed, stiffness scatter, receiver distance, scenario, vehicle overrides, Monte-Carlo
-settings), the outputs its one-third-octave band spectra. Nothing changes with time: the outputs
-are computed when initialisation ends and again at the first step after a parameter changed;
-a step without a change only compares the parameters with those of the last prediction.
+settings), the outputs its one-third-octave band spectra. Nothing depends on time: the outputs
+are computed when initialisation ends, and again at the first step after a parameter changed.
+A step without a change only compares the parameter values with those of the outputs.
+
+Caching: predictions are kept per instance and, since they are pure functions of the parameter
+values, also per process for all instances (bounded, least recently used first out; the arrays
+are read-only). railvib itself caches its soil transfer functions per process, so a new train
+speed reuses the soil's, and a value seen before costs nothing.
 
 Bad input never stops the host. pythonfmu turns every Python exception into ``fmi2Fatal``, which
-some importers (libcosim) answer by aborting the whole process, so nothing here raises to
-pythonfmu. Instead:
+libcosim answers by aborting the whole process, so nothing here raises to pythonfmu. Instead:
 
 - a setter refuses a value that is out of range, not finite, of the wrong type, an unknown
-  scenario, or a fixed parameter set after initialisation: the value is not taken (the parameter
-  keeps its last accepted value), and a message naming the variable, the value and the range is
-  logged with status ``fmi2Error`` (category ``logStatusError``; importers show it when the
-  instance was created with debug logging on);
-- while a refusal is pending, and while railvib refuses the combination of accepted parameters
-  (e.g. a train speed above 0.85 of the soil's slowest shear-wave velocity), every ``fmi2DoStep``
-  logs the message again and returns ``fmi2Discard``; the outputs keep their last valid values;
-- setting an accepted value of the refused parameter clears its refusal, and stepping resumes.
+  scenario, or a new value of a fixed parameter after initialisation: the value is not taken
+  (the parameter keeps its last accepted value) and a message naming the variable, the value
+  and the range is logged with status ``fmi2Error`` (category ``logStatusError``; importers pass
+  it on when the instance was created with debug logging on). The setter itself returns
+  ``fmi2OK``: pythonfmu 0.7 cannot return ``fmi2Error`` without ``fmi2Fatal``;
+- while a refusal is pending nothing is computed, and every ``fmi2DoStep`` logs the message
+  again and returns ``fmi2Discard`` (fmpy's ``simulate_fmu`` then stops early, without an
+  exception); the same while railvib refuses the combination of accepted values;
+- an accepted value of the refused parameter (for a fixed one after initialisation: its current
+  value) clears its refusal, and stepping resumes.
 
-Outputs are never NaN: a prediction that is not finite everywhere is refused like an error, and
-before the first successful prediction the outputs are 0.
+Outputs are never NaN: a prediction that is not finite everywhere is refused like an error; the
+outputs keep their last valid values, and are 0 before the first successful prediction.
 """
 
 from __future__ import annotations
@@ -57,8 +63,36 @@ from railvib.models import list_models, load_scenario
 
 _TYPES = {"Real": Real, "Integer": Integer, "String": String}
 
-#: Predictions kept per instance (the key is every parameter value).
+#: Predictions kept per instance, and per process for all instances together (the key is every
+#: parameter value; a prediction is a pure function of them, its arrays are read-only).
 CACHE_SIZE = 64
+SHARED_CACHE_SIZE = 256
+
+
+class _Predictions:
+    """A bounded map from parameter values to outputs that forgets the least recently used."""
+
+    def __init__(self, size: int):
+        self.size = size
+        self._entries: OrderedDict[tuple, dict] = OrderedDict()
+
+    def get(self, key: tuple) -> dict | None:
+        outputs = self._entries.get(key)
+        if outputs is not None:
+            self._entries.move_to_end(key)
+        return outputs
+
+    def put(self, key: tuple, outputs: dict) -> None:
+        self._entries[key] = outputs
+        self._entries.move_to_end(key)
+        while len(self._entries) > self.size:
+            self._entries.popitem(last=False)
+
+    def clear(self) -> None:
+        self._entries.clear()
+
+
+_SHARED = _Predictions(SHARED_CACHE_SIZE)
 
 
 def _scenario_names() -> list[str]:
@@ -86,7 +120,7 @@ class RailVib(Fmi2Slave):
         self._initialised = False
         self._computed_key: tuple | None = None
         self._failure: tuple[tuple, str] | None = None
-        self._cache: OrderedDict[tuple, dict] = OrderedDict()
+        self._cache = _Predictions(CACHE_SIZE)
         self._scenarios: dict[str, object] = {}
         self._centres = np.asarray(band_centres(), dtype=float)
         zeros = np.zeros(N_BANDS)
@@ -140,14 +174,15 @@ class RailVib(Fmi2Slave):
 
     def exit_initialization_mode(self):
         self._initialised = True
-        self._update()  # a pending refusal was logged by its setter; the first step discards
+        if not self._refused:  # else nothing is computed: the first step discards
+            self._update()
 
     def do_step(self, current_time, step_size):
         if self._refused:
             for message in self._refused.values():
                 self._error(f"step refused at t = {current_time:g} s: {message}")
             return False
-        return self._update(current_time)
+        return self._update()
 
     def terminate(self):
         self._cache.clear()
@@ -203,7 +238,7 @@ class RailVib(Fmi2Slave):
     # Prediction
     # ------------------------------------------------------------------------------------------
 
-    def _update(self, current_time: float | None = None) -> bool:
+    def _update(self) -> bool:
         """Make the outputs those of the current parameters; False (and a log) if impossible."""
         key = self._key()
         if key == self._computed_key:
@@ -211,36 +246,36 @@ class RailVib(Fmi2Slave):
         if self._failure is not None and self._failure[0] == key:
             self._error(self._failure[1])
             return False
-        outputs = self._cache.get(key)
-        if outputs is None:
-            started = time.perf_counter()
-            try:
-                outputs = self._predict()
-            except Exception as error:  # railvib refuses the combination, or fails
-                message = (
-                    f"railvib.predict refused the parameters ({self._describe()}): "
-                    f"{type(error).__name__}: {error}; the outputs keep their last valid values "
-                    "(fmi2DoStep returns fmi2Discard until a parameter changes)"
-                )
-                self._failure = (key, message)
-                self._error(message)
-                return False
-            self._log(f"prediction for {self._describe()} in {time.perf_counter() - started:.3f} s")
-            self._cache[key] = outputs
-            while len(self._cache) > CACHE_SIZE:
-                self._cache.popitem(last=False)
-        else:
-            self._cache.move_to_end(key)
+        try:
+            scenario = self._scenario(self._values["scenario"])
+            shared_key = (str(getattr(scenario, "source", "")), key)
+            outputs = self._cache.get(key) or _SHARED.get(shared_key)
+            if outputs is None:
+                started = time.perf_counter()
+                outputs = self._predict(scenario)
+                elapsed = time.perf_counter() - started
+                self._log(f"computed the prediction for {self._describe()} in {elapsed:.3f} s")
+                _SHARED.put(shared_key, outputs)
+        except Exception as error:  # railvib refuses the combination, or fails
+            message = (
+                f"railvib.predict refused the parameters ({self._describe()}): "
+                f"{type(error).__name__}: {error}; the outputs keep their last valid values "
+                "(fmi2DoStep returns fmi2Discard until a parameter changes)"
+            )
+            self._failure = (key, message)
+            self._error(message)
+            return False
+        self._cache.put(key, outputs)
         self._out = outputs
         self._computed_key = key
         self._failure = None
         return True
 
-    def _predict(self) -> dict:
+    def _predict(self, scenario) -> dict:
         values = self._values
         realisations = values["realisations"]
         prediction = railvib.predict(
-            scenario=self._scenario(values["scenario"]),
+            scenario=scenario,
             speed=values["train_speed"],
             stiffness_scatter=values["stiffness_scatter"],
             distance=values["distance"],
@@ -260,6 +295,8 @@ class RailVib(Fmi2Slave):
         for name, value in outputs.items():
             if not np.all(np.isfinite(value)):
                 raise ValueError(f"the prediction is not finite ({name})")
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
         return outputs
 
     def _describe(self) -> str:

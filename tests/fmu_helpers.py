@@ -1,0 +1,496 @@
+"""Helpers of the FMU tests and of benchmarks/bench_fmu.py: build, drive, run in fresh processes.
+
+- :func:`build_fmu` builds the FMU with ``build_fmu.py`` in a separate process (so the test
+  process never imports the slave from ``fmu_src/``);
+- :class:`Slave` drives one FMU instance through fmpy's low-level ``FMU2Slave`` and collects
+  every message it logs;
+- :func:`run_fresh` runs a command in a fresh Python process (``python -P``, a temporary working
+  directory, no PYTHONPATH), so that the FMU imports the railvib bundled in its resources;
+- :func:`reference` is the prediction of the source tree's railvib for FMU parameter values.
+
+Run as a script (in such a fresh process) it offers the parts that need one:
+``cycles UNZIPDIR N`` (instantiate/free N times, RSS in JSON) and ``cosim FMU SPEC`` (run the
+FMU with libcosimpy, outputs in JSON).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import subprocess
+import sys
+import time
+from ctypes import byref
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BUILD_SCRIPT = ROOT / "build_fmu.py"
+RUNNER = ROOT / "fmu_src" / "railvib_fmu_run.py"
+N_BANDS = 25
+BANDED = ("v_total", "v_dynamic", "v_static", "F_dynamic", "f_centre")
+OUTPUT_NAMES = [f"{name}[{i}]" for name in BANDED for i in range(1, N_BANDS + 1)] + ["v_rms"]
+
+#: FMU parameter defaults (the contract; the tests check them against the model description).
+DEFAULTS = {
+    "train_speed": 160.0 / 3.6,
+    "stiffness_scatter": 0.5,
+    "distance": 10.0,
+    "scenario": "standard",
+    "wheelset_mass": 0.0,
+    "axle_load": 0.0,
+    "realisations": 0,
+    "seed": 1,
+}
+
+FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = range(5)
+
+
+# ----------------------------------------------------------------------------------------------
+# Building and fresh processes
+# ----------------------------------------------------------------------------------------------
+
+
+def fresh_environment() -> dict[str, str]:
+    """The environment of a fresh process: no PYTHONPATH, no RAILVIB_MODELS override."""
+    drop = ("PYTHONPATH", "RAILVIB_MODELS", "PYTHONSAFEPATH", "PYTHONHOME")
+    return {key: value for key, value in os.environ.items() if key not in drop}
+
+
+def run_fresh(arguments: list[str], cwd: Path, *, timeout: float = 300.0):
+    """Run ``python -P ARGUMENTS`` in ``cwd`` with :func:`fresh_environment`."""
+    return subprocess.run(
+        [sys.executable, "-P", *map(str, arguments)],
+        cwd=cwd,
+        env=fresh_environment(),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
+class FreshJobs:
+    """Commands run one after the other in fresh processes, in a background thread.
+
+    The FMU tests start their slow fresh-process runs at once and collect the results at the
+    end, so that the runs overlap the in-process tests (one fresh process at a time, so that on
+    two cores each side keeps one). ``result(name)`` waits for the job and returns its
+    CompletedProcess; ``stop()`` kills a job still running.
+    """
+
+    def __init__(self, jobs: dict[str, list], cwd: Path, *, timeout: float = 600.0):
+        import threading
+
+        self._jobs = dict(jobs)
+        self._cwd = cwd
+        self._timeout = timeout
+        self._results: dict[str, subprocess.CompletedProcess] = {}
+        self._done = {name: threading.Event() for name in self._jobs}
+        self._process: subprocess.Popen | None = None
+        self._stopped = False
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        for name, arguments in self._jobs.items():
+            if self._stopped:
+                break
+            command = [sys.executable, "-P", *map(str, arguments)]
+            try:
+                self._process = subprocess.Popen(
+                    command,
+                    cwd=self._cwd,
+                    env=fresh_environment(),
+                    stdout=subprocess.PIPE,
+                    stderr=subprocess.PIPE,
+                    text=True,
+                )
+                stdout, stderr = self._process.communicate(timeout=self._timeout)
+                code = self._process.returncode
+            except subprocess.TimeoutExpired:
+                self._process.kill()
+                stdout, stderr = self._process.communicate()
+                code, stderr = -9, f"timed out after {self._timeout} s\n{stderr}"
+            self._results[name] = subprocess.CompletedProcess(command, code, stdout, stderr)
+            self._done[name].set()
+        for event in self._done.values():
+            event.set()
+
+    def result(self, name: str) -> subprocess.CompletedProcess:
+        self._done[name].wait()
+        if name not in self._results:
+            raise RuntimeError(f"fresh job {name!r} did not run")
+        return self._results[name]
+
+    def json(self, name: str) -> dict:
+        completed = self.result(name)
+        try:
+            return json.loads(completed.stdout.strip().splitlines()[-1])
+        except (IndexError, json.JSONDecodeError):
+            raise RuntimeError(
+                f"fresh job {name!r} failed ({completed.returncode}):\n"
+                f"{completed.stdout[-2000:]}\n{completed.stderr[-4000:]}"
+            ) from None
+
+    def stop(self) -> None:
+        self._stopped = True
+        process = self._process
+        if process is not None and process.poll() is None:
+            process.kill()
+        self._thread.join(timeout=30)
+
+
+def runner_arguments(fmu: Path, start_values: dict, *, stop_time: float = 1.0) -> list:
+    """Arguments of fmu_src/railvib_fmu_run.py that simulate ``fmu`` and print JSON."""
+    arguments = [RUNNER, fmu, "--json", "--stop-time", stop_time]
+    for name, value in start_values.items():
+        text = repr(value) if isinstance(value, float) else str(value)
+        arguments += ["--start", f"{name}={text}"]
+    return arguments
+
+
+def build_fmu(destination: Path) -> Path:
+    """Build the FMU at ``destination`` with ``build_fmu.py`` in a separate process."""
+    completed = subprocess.run(
+        [sys.executable, str(BUILD_SCRIPT), "--dest", str(destination)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    if completed.returncode != 0:
+        raise RuntimeError(f"build_fmu.py failed:\n{completed.stdout}\n{completed.stderr}")
+    return destination
+
+
+def simulate_fresh(fmu: Path, start_values: dict, cwd: Path, *, stop_time: float = 1.0) -> dict:
+    """Simulate ``fmu`` with fmpy in a fresh process (fmu_src/railvib_fmu_run.py --json)."""
+    completed = run_fresh(runner_arguments(fmu, start_values, stop_time=stop_time), cwd)
+    try:
+        return json.loads(completed.stdout.strip().splitlines()[-1])
+    except (IndexError, json.JSONDecodeError):
+        raise RuntimeError(
+            f"runner failed ({completed.returncode}):\n{completed.stdout}\n{completed.stderr}"
+        ) from None
+
+
+# ----------------------------------------------------------------------------------------------
+# Reference values
+# ----------------------------------------------------------------------------------------------
+
+
+def reference(**parameters) -> dict:
+    """railvib.predict for FMU parameter values (memoised: each set is computed once).
+
+    See :func:`_reference`; the arrays are read-only.
+    """
+    values = {**DEFAULTS, **parameters}
+    return _reference(tuple(values[name] for name in DEFAULTS))
+
+
+@functools.cache
+def _reference(key: tuple) -> dict:
+    result = _predict(**dict(zip(DEFAULTS, key, strict=True)))
+    for value in result.values():
+        if hasattr(value, "setflags"):
+            value.setflags(write=False)
+    return result
+
+
+def _predict(**parameters) -> dict:
+    """railvib.predict for FMU parameter values: the arrays the FMU outputs should hold.
+
+    The mapping is the FMU's documented one: wheelset_mass or axle_load 0 = the scenario's
+    vehicle; realisations 0 = the closed-form expectation, n >= 1 = n Monte-Carlo realisations.
+    """
+    import numpy as np
+
+    import railvib
+    from railvib.models import load_scenario
+
+    values = {**DEFAULTS, **parameters}
+    prediction = railvib.predict(
+        scenario=load_scenario(values["scenario"]),
+        speed=values["train_speed"],
+        stiffness_scatter=values["stiffness_scatter"],
+        distance=values["distance"],
+        wheelset_mass=values["wheelset_mass"] or None,
+        axle_load=values["axle_load"] or None,
+        method="monte-carlo" if values["realisations"] > 0 else "expectation",
+        realisations=max(values["realisations"], 1),
+        seed=values["seed"],
+    )
+    total = np.asarray(prediction.total, dtype=float)
+    return {
+        "v_total": total,
+        "v_dynamic": np.asarray(prediction.dynamic, dtype=float),
+        "v_static": np.asarray(prediction.static, dtype=float),
+        "F_dynamic": np.asarray(prediction.dynamic_load, dtype=float),
+        "f_centre": np.asarray(prediction.band_centres, dtype=float),
+        "v_rms": float(np.sqrt(np.sum(total**2))),
+    }
+
+
+def arrays(outputs: dict[str, float]) -> dict:
+    """Flat FMU outputs {``v_total[3]``: value} to {``v_total``: array, ``v_rms``: float}."""
+    import numpy as np
+
+    result = {
+        name: np.array([outputs[f"{name}[{i}]"] for i in range(1, N_BANDS + 1)]) for name in BANDED
+    }
+    result["v_rms"] = outputs["v_rms"]
+    return result
+
+
+def assert_outputs_equal(outputs: dict, expected: dict, *, rtol: float = 1e-12) -> None:
+    """FMU outputs (flat or arrays) equal a :func:`reference`, and are all finite."""
+    import numpy as np
+
+    if "v_total" not in outputs:
+        outputs = arrays(outputs)
+    for name, value in expected.items():
+        actual = np.asarray(outputs[name], dtype=float)
+        assert np.all(np.isfinite(actual)), f"{name} not finite: {actual}"
+        np.testing.assert_allclose(actual, value, rtol=rtol, atol=0.0, err_msg=name)
+
+
+# ----------------------------------------------------------------------------------------------
+# One FMU instance through fmpy's low-level API
+# ----------------------------------------------------------------------------------------------
+
+
+class Slave:
+    """One instance of the FMU in ``unzipdir``, with its log messages collected.
+
+    ``messages`` holds (status, category, text) tuples; debug logging is on so that pythonfmu
+    passes every message on. ``step`` returns the fmi2Status of fmi2DoStep instead of raising.
+    """
+
+    def __init__(self, unzipdir: Path, model_description, name: str = "instance"):
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (
+            FMU2Slave,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+        from fmpy.logging import addLoggerProxy
+
+        self.messages: list[tuple[int, str, str]] = []
+        self.variables = {v.name: v for v in model_description.modelVariables}
+        self.time = 0.0
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(callbacks))
+        self._callbacks = callbacks  # keep the ctypes callbacks alive
+        self.fmu = FMU2Slave(
+            guid=model_description.guid,
+            unzipDirectory=str(unzipdir),
+            modelIdentifier=model_description.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        self._freed = False
+        self._initialised = False
+
+    def _logger(self, _environment, _instance, status, category, message):
+        self.messages.append(
+            (int(status), (category or b"").decode(), (message or b"").decode("utf-8", "replace"))
+        )
+
+    def errors(self) -> list[str]:
+        """The messages logged with status fmi2Error or worse."""
+        return [text for status, _, text in self.messages if status >= FMI_ERROR]
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            variable = self.variables[name]
+            reference = [variable.valueReference]
+            if variable.type == "Real":
+                self.fmu.setReal(reference, [float(value)])
+            elif variable.type == "Integer":
+                self.fmu.setInteger(reference, [int(value)])
+            else:
+                self.fmu.setString(reference, [str(value)])
+
+    def get(self, name: str):
+        variable = self.variables[name]
+        reference = [variable.valueReference]
+        if variable.type == "Real":
+            return self.fmu.getReal(reference)[0]
+        if variable.type == "Integer":
+            return self.fmu.getInteger(reference)[0]
+        return self.fmu.getString(reference)[0].decode()
+
+    def outputs(self) -> dict:
+        """All outputs as arrays (see :func:`arrays`)."""
+        references = [self.variables[name].valueReference for name in OUTPUT_NAMES]
+        return arrays(dict(zip(OUTPUT_NAMES, self.fmu.getReal(references), strict=True)))
+
+    def initialise(self, **values) -> None:
+        self._initialised = True
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.set(**values)
+        self.fmu.exitInitializationMode()
+
+    def step(self, size: float = 0.1) -> int:
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=size)
+        except FMICallException as error:
+            return error.status
+        self.time += size
+        return FMI_OK
+
+    def free(self) -> None:
+        if not self._freed:
+            self._freed = True
+            if self._initialised:
+                self.fmu.terminate()
+            self.fmu.freeInstance()
+
+    def __enter__(self) -> Slave:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.free()
+
+
+# ----------------------------------------------------------------------------------------------
+# Script modes (run in a fresh process)
+# ----------------------------------------------------------------------------------------------
+
+
+def rss_bytes() -> int:
+    """Resident set size of this process, bytes (Linux /proc)."""
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def cycles(unzipdir: Path, count: int, *, initialise_every: int = 0) -> dict:
+    """Instantiate and free the FMU ``count`` times; RSS and times in a dict.
+
+    The first instantiation (which imports the slave, numpy, scipy and railvib) is the
+    warm-up; RSS growth is measured from after it. With ``initialise_every`` = k > 0, every
+    k-th cycle also initialises and steps (the first of them computes a prediction, the others
+    find it in the process's cache).
+    """
+    from fmpy import read_model_description
+
+    model_description = read_model_description(str(unzipdir))
+    started = time.perf_counter()
+    Slave(unzipdir, model_description, "warm-up").free()
+    warm_up = time.perf_counter() - started
+    rss_start = rss_bytes()
+    paths_start = len(sys.path)
+    started = time.perf_counter()
+    for index in range(count):
+        slave = Slave(unzipdir, model_description, f"cycle{index}")
+        if initialise_every and index % initialise_every == 0:
+            slave.initialise()
+            slave.step()
+        slave.free()
+    elapsed = time.perf_counter() - started
+    return {
+        "count": count,
+        "warm_up_s": warm_up,
+        "per_cycle_s": elapsed / count,
+        "rss_start": rss_start,
+        "rss_end": rss_bytes(),
+        "sys_path_growth": len(sys.path) - paths_start,
+    }
+
+
+def cosim(fmu: Path, spec: dict) -> dict:
+    """Run ``fmu`` with libcosimpy; ``spec`` has ``initial`` values, ``step_ns``, ``until_ns``
+    and optionally ``change`` (values set by an override manipulator) and ``until2_ns``.
+
+    Returns the outputs after each phase, whether each ``simulate_until`` succeeded, the
+    execution state and the file railvib was imported from.
+    """
+    from libcosimpy.CosimEnums import CosimExecutionState, CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+    step_ns = int(spec["step_ns"])
+    execution = CosimExecution.from_step_size(step_ns)
+    local = CosimLocalSlave(fmu_path=str(fmu), instance_name="railvib")
+    index = execution.add_local_slave(local)
+    variables = {v.name.decode(): v for v in execution.slave_variables(index)}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator)
+
+    def set_values(values: dict, setters: dict) -> None:
+        for name, value in values.items():
+            variable = variables[name]
+            kind = CosimVariableType(variable.type)
+            ok = setters[kind](index, variable.reference, value)
+            if not ok:
+                raise RuntimeError(f"libcosim refused to set {name}")
+
+    initial_setters = {
+        CosimVariableType.REAL: lambda i, r, v: execution.real_initial_value(i, r, float(v)),
+        CosimVariableType.INTEGER: lambda i, r, v: execution.integer_initial_value(i, r, int(v)),
+        CosimVariableType.STRING: lambda i, r, v: execution.string_initial_value(i, r, str(v)),
+    }
+    override_setters = {
+        CosimVariableType.REAL: lambda i, r, v: manipulator.slave_real_values(i, [r], [float(v)]),
+        CosimVariableType.INTEGER: lambda i, r, v: manipulator.slave_integer_values(
+            i, [r], [int(v)]
+        ),
+    }
+    references = [variables[name].reference for name in OUTPUT_NAMES]
+
+    def outputs() -> dict:
+        values = observer.last_real_values(index, references)
+        return dict(zip(OUTPUT_NAMES, (float(v) for v in values), strict=True))
+
+    set_values(spec.get("initial", {}), initial_setters)
+    report = {"ok": [], "outputs": [], "times_ns": []}
+    report["ok"].append(bool(execution.simulate_until(int(spec["until_ns"]))))
+    report["outputs"].append(outputs())
+    report["times_ns"].append(int(execution.status().current_time))
+    if "change" in spec:
+        set_values(spec["change"], override_setters)
+        report["ok"].append(bool(execution.simulate_until(int(spec["until2_ns"]))))
+        report["outputs"].append(outputs())
+        report["times_ns"].append(int(execution.status().current_time))
+    report["state"] = CosimExecutionState(execution.status().state).name
+    module = sys.modules.get("railvib")
+    report["railvib_file"] = getattr(module, "__file__", None)
+    return report
+
+
+def main(argv: list[str]) -> int:
+    mode = argv[0]
+    if mode == "cycles":
+        every = int(argv[3]) if len(argv) > 3 else 0
+        result = cycles(Path(argv[1]), int(argv[2]), initialise_every=every)
+    elif mode == "cosim":
+        try:
+            import libcosimpy  # noqa: F401
+        except ImportError as error:
+            result = {"skip": f"libcosimpy is not installed ({error})"}
+        else:
+            result = cosim(Path(argv[1]), json.loads(argv[2]))
+    else:
+        raise SystemExit(f"unknown mode {mode!r}")
+    print(json.dumps(result, allow_nan=False))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

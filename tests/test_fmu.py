@@ -1,0 +1,448 @@
+"""Tests of the RailVib FMU (build_fmu.py, fmu_src/): built once, driven by fmpy and libcosimpy.
+
+The FMU is built in a separate process. The bundle itself (railvib/ and models/ inside the FMU)
+is tested by simulating it in fresh processes whose import path holds neither this source tree
+nor PYTHONPATH; the behaviour tests drive instances in this process through fmpy's low-level
+FMU2Slave (here the FMU shares this process's railvib, which lets a test replace
+``railvib.predict``). Outputs are compared with ``railvib.predict`` of the source tree.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pythonfmu", reason="the FMU tests need pythonfmu (pip install -e '.[fmu]')")
+fmpy = pytest.importorskip("fmpy", reason="the FMU tests need fmpy (pip install -e '.[fmu]')")
+
+from fmpy import read_model_description, simulate_fmu  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
+from fmu_helpers import (  # noqa: E402
+    DEFAULTS,
+    FMI_DISCARD,
+    FMI_ERROR,
+    FMI_OK,
+    OUTPUT_NAMES,
+    ROOT,
+    FreshJobs,
+    Slave,
+    assert_outputs_equal,
+    build_fmu,
+    reference,
+    runner_arguments,
+)
+
+import railvib  # noqa: E402
+from railvib.bands import band_centres  # noqa: E402
+
+HELPERS = Path(__file__).resolve().parent / "fmu_helpers.py"
+# Few distinct parameter sets: a prediction costs seconds; references are memoised, and the
+# FMU's process-wide cache serves repeated sets to new instances.
+FAR = {"distance": 30.0}
+FAR_SLOW = {"distance": 30.0, "train_speed": 25.0}
+SITE_W = {"scenario": "site_w"}
+COSIM_STEP_NS = 100_000_000  # 0.1 s: libcosim counts integer nanoseconds
+
+
+@pytest.fixture(scope="module")
+def fmu(tmp_path_factory) -> Path:
+    return build_fmu(tmp_path_factory.mktemp("build") / "RailVib.fmu")
+
+
+@pytest.fixture(scope="module")
+def unzipdir(fmu, tmp_path_factory) -> Path:
+    return Path(fmpy.extract(str(fmu), unzipdir=str(tmp_path_factory.mktemp("unzip"))))
+
+
+@pytest.fixture(scope="module")
+def fresh(fmu, unzipdir, tmp_path_factory):
+    """The fresh-process runs, started at once in the background (see FreshJobs)."""
+    cosim_good = {
+        "initial": {},
+        "step_ns": COSIM_STEP_NS,
+        "until_ns": 5 * COSIM_STEP_NS,
+        "change": FAR,
+        "until2_ns": 10 * COSIM_STEP_NS,
+    }
+    cosim_bad = {"initial": {"train_speed": 150.0}, "step_ns": COSIM_STEP_NS, "until_ns": 5e8}
+    jobs = FreshJobs(
+        {
+            "bundle": runner_arguments(fmu, {}),
+            "cosim": [HELPERS, "cosim", fmu, json.dumps(cosim_good)],
+            "early": runner_arguments(fmu, {"train_speed": 150.0}),
+            "cycles": [HELPERS, "cycles", unzipdir, 200],
+            "cosim_bad": [HELPERS, "cosim", fmu, json.dumps(cosim_bad)],
+        },
+        tmp_path_factory.mktemp("fresh"),
+    )
+    yield jobs
+    jobs.stop()
+
+
+@pytest.fixture(scope="module")
+def model_description(fmu):
+    return read_model_description(str(fmu))
+
+
+@pytest.fixture
+def slave(unzipdir, model_description):
+    with Slave(unzipdir, model_description) as instance:
+        yield instance
+
+
+def _is_under(path: str | None, folder: Path) -> bool:
+    return path is not None and Path(path).resolve().is_relative_to(folder.resolve())
+
+
+def _computed(instance: Slave) -> int:
+    return sum("computed the prediction" in text for _, _, text in instance.messages)
+
+
+# ----------------------------------------------------------------------------------------------
+# The model description and the bundle
+# ----------------------------------------------------------------------------------------------
+
+
+def test_model_description_is_valid_and_complete(fmu, model_description, fresh):
+    assert validate_fmu(str(fmu)) == []
+    md = model_description
+    assert md.modelName == "RailVib"
+    assert md.coSimulation.modelIdentifier == "RailVib"
+    assert md.defaultExperiment is not None
+    assert float(md.defaultExperiment.stopTime) > float(md.defaultExperiment.startTime)
+    assert {unit.name for unit in md.unitDefinitions} >= {"m/s", "m", "N", "kg", "Hz", "1"}
+    variables = {v.name: v for v in md.modelVariables}
+    assert all(v.description for v in md.modelVariables)
+
+    expected = {
+        # name: (variability, unit, min, max)
+        "train_speed": ("tunable", "m/s", 1.0, 100.0),
+        "stiffness_scatter": ("tunable", "1", 0.0, 0.95),
+        "distance": ("tunable", "m", 1.0, 200.0),
+        "scenario": ("fixed", None, None, None),
+        "wheelset_mass": ("fixed", "kg", 0.0, 1e4),
+        "axle_load": ("fixed", "N", 0.0, 5e5),
+        "realisations": ("fixed", None, 0, 100_000),
+        "seed": ("fixed", None, 0, 2**31 - 1),
+    }
+    parameters = {v.name for v in md.modelVariables if v.causality == "parameter"}
+    assert parameters == set(expected)
+    for name, (variability, unit, low, high) in expected.items():
+        variable = variables[name]
+        assert variable.variability == variability, name
+        assert variable.unit == unit, name
+        if low is not None:
+            assert float(variable.min) == low and float(variable.max) == high, name
+            assert low <= float(variable.start) <= high, name
+        if variable.type == "String":
+            assert variable.start == DEFAULTS[name] == "standard"
+        else:
+            assert float(variable.start) == pytest.approx(DEFAULTS[name], rel=1e-15), name
+    assert float(variables["train_speed"].start) == pytest.approx(160 / 3.6, rel=1e-15)
+
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    assert sorted(v.name for v in outputs) == sorted(OUTPUT_NAMES)
+    units = {"v_total": "m/s", "v_dynamic": "m/s", "v_static": "m/s", "F_dynamic": "N"}
+    for variable in outputs:
+        base = variable.name.split("[")[0]
+        assert variable.unit == {**units, "f_centre": "Hz", "v_rms": "m/s"}[base]
+    f_centre = [float(variables[f"f_centre[{i}]"].start) for i in range(1, 26)]
+    np.testing.assert_allclose(f_centre, band_centres(), rtol=1e-15)
+    calculated = [v for v in outputs if v.variability != "constant"]
+    assert len(md.initialUnknowns) == len(calculated) == 101
+    assert len(md.outputs) == len(outputs)
+
+
+def test_bundle_holds_railvib_models_and_slave(fmu):
+    import zipfile
+
+    names = zipfile.ZipFile(fmu).namelist()
+    for required in (
+        "modelDescription.xml",
+        "binaries/linux64/RailVib.so",
+        "resources/railvib_fmu.py",
+        "resources/railvib_fmu_spec.py",
+        "resources/railvib/__init__.py",
+        "resources/railvib/predict.py",
+        "resources/models/scenarios/standard.toml",
+        "resources/models/scenarios/site_w.toml",
+    ):
+        assert required in names, required
+    assert not [name for name in names if "__pycache__" in name or name.endswith(".pyc")]
+    sources = {p.relative_to(ROOT).as_posix() for p in (ROOT / "railvib").rglob("*.py")}
+    assert sources <= {name.removeprefix("resources/") for name in names}
+
+
+# ----------------------------------------------------------------------------------------------
+# Behaviour, through fmpy's low-level API
+# ----------------------------------------------------------------------------------------------
+
+
+def test_outputs_are_valid_right_after_initialisation(slave):
+    slave.initialise()
+    assert slave.time == 0.0
+    assert_outputs_equal(slave.outputs(), reference())
+    np.testing.assert_allclose(slave.outputs()["f_centre"], band_centres(), rtol=1e-15)
+    assert slave.errors() == []
+
+
+def test_tunable_parameters_changed_between_steps(slave):
+    slave.initialise()
+    assert slave.step() == FMI_OK
+    assert_outputs_equal(slave.outputs(), reference())
+    for change, expected in (({"distance": 30.0}, FAR), ({"train_speed": 25.0}, FAR_SLOW)):
+        before = slave.outputs()
+        slave.set(**change)
+        assert_outputs_equal(slave.outputs(), before)  # outputs change at the step
+        assert slave.step() == FMI_OK
+        assert_outputs_equal(slave.outputs(), reference(**expected))
+        assert np.any(slave.outputs()["v_total"] != before["v_total"])
+    assert slave.errors() == []
+
+
+def test_step_without_change_does_not_recompute(slave):
+    slave.initialise()
+    computed = _computed(slave)
+    started = time.perf_counter()
+    for _ in range(200):
+        assert slave.step() == FMI_OK
+    per_step = (time.perf_counter() - started) / 200
+    assert _computed(slave) == computed
+    assert per_step < 2e-3, f"a step without change took {per_step * 1e6:.0f} µs"
+    slave.set(distance=30.0)
+    assert slave.step() == FMI_OK
+    assert_outputs_equal(slave.outputs(), reference(**FAR))
+    computed = _computed(slave)
+    slave.set(distance=DEFAULTS["distance"])  # back: from the instance's cache
+    assert slave.step() == FMI_OK and _computed(slave) == computed
+    assert_outputs_equal(slave.outputs(), reference())
+
+
+def test_monte_carlo_realisations_and_seed(slave):
+    values = {"realisations": 2, "seed": 7}
+    slave.initialise(**values)
+    assert_outputs_equal(slave.outputs(), reference(**values))
+    assert np.any(slave.outputs()["v_static"] != reference()["v_static"])
+
+
+def test_two_instances_stay_independent(unzipdir, model_description):
+    with (
+        Slave(unzipdir, model_description, "first") as first,
+        Slave(unzipdir, model_description, "second") as second,
+    ):
+        first.initialise()
+        second.initialise(**SITE_W)
+        assert_outputs_equal(first.outputs(), reference())
+        assert_outputs_equal(second.outputs(), reference(**SITE_W))
+        first.set(distance=30.0)
+        assert first.step() == FMI_OK and second.step() == FMI_OK
+        assert_outputs_equal(first.outputs(), reference(**FAR))
+        assert_outputs_equal(second.outputs(), reference(**SITE_W))
+        assert second.get("distance") == DEFAULTS["distance"]
+        assert second.get("scenario") == "site_w" and first.get("scenario") == "standard"
+        first.free()
+        assert second.step() == FMI_OK
+        assert_outputs_equal(second.outputs(), reference(**SITE_W))
+
+
+# ----------------------------------------------------------------------------------------------
+# Bad input
+# ----------------------------------------------------------------------------------------------
+
+BAD_INPUTS = [
+    # name, value, fragments the message must hold (name, value, range)
+    ("train_speed", 150.0, ["train_speed = 150 m/s", "[1, 100] m/s"]),
+    ("train_speed", 0.5, ["train_speed = 0.5 m/s", "[1, 100] m/s"]),
+    ("train_speed", math.nan, ["train_speed = nan", "not a finite number", "[1, 100] m/s"]),
+    ("train_speed", math.inf, ["train_speed = inf", "not a finite number", "[1, 100] m/s"]),
+    ("stiffness_scatter", 0.99, ["stiffness_scatter = 0.99", "[0, 0.95]"]),
+    ("stiffness_scatter", -0.1, ["stiffness_scatter = -0.1", "[0, 0.95]"]),
+    ("distance", 0.5, ["distance = 0.5 m", "[1, 200] m"]),
+    ("distance", 1e4, ["distance = 10000 m", "[1, 200] m"]),
+    ("distance", -math.inf, ["distance = -inf", "[1, 200] m"]),
+    ("wheelset_mass", -1.0, ["wheelset_mass = -1 kg", "[0, 10000] kg"]),
+    ("wheelset_mass", math.nan, ["wheelset_mass = nan", "[0, 10000] kg"]),
+    ("axle_load", 1e6, ["axle_load = 1e+06 N", "[0, 500000] N"]),
+    ("realisations", -1, ["realisations = -1", "[0, 100000]"]),
+    ("realisations", 1_000_000, ["realisations = 1000000", "[0, 100000]"]),
+    ("seed", -3, ["seed = -3", "[0, 2147483647]"]),
+    ("scenario", "nowhere", ["scenario = 'nowhere'", "site_w, standard"]),
+    ("scenario", "", ["scenario = ''", "non-empty"]),
+]
+
+
+@pytest.mark.parametrize(("name", "value", "fragments"), BAD_INPUTS)
+def test_bad_start_value_is_refused(slave, name, value, fragments):
+    slave.initialise(**{name: value})  # the setter returns fmi2OK: pythonfmu has no error
+    errors = slave.errors()
+    assert errors and all(fragment in errors[0] for fragment in fragments), errors
+    assert [s for s, _, t in slave.messages if t == errors[0]] == [FMI_ERROR]
+    assert slave.get(name) == DEFAULTS[name]  # refused: the parameter keeps its value
+    outputs = slave.outputs()  # nothing computed while a refusal is pending: 0, never NaN
+    assert all(np.all(outputs[k] == 0.0) for k in ("v_total", "v_static", "F_dynamic", "v_rms"))
+    assert slave.step() == FMI_DISCARD  # the importer's error status
+    assert slave.time == 0.0
+    assert any("step refused" in text and fragments[0] in text for text in slave.errors())
+    slave.set(**{name: DEFAULTS[name]})  # a valid value clears the refusal
+    assert slave.step() == FMI_OK
+    assert_outputs_equal(slave.outputs(), reference())
+
+
+def test_bad_tunable_value_between_steps(slave):
+    slave.initialise()
+    assert slave.step() == FMI_OK
+    before = slave.outputs()
+    slave.set(train_speed=math.nan)
+    assert "train_speed = nan" in slave.errors()[-1]
+    assert slave.get("train_speed") == DEFAULTS["train_speed"]
+    for _ in range(2):
+        assert slave.step() == FMI_DISCARD
+        assert_outputs_equal(slave.outputs(), before)  # unchanged, never NaN
+    slave.set(**FAR_SLOW)
+    assert slave.step() == FMI_OK
+    assert_outputs_equal(slave.outputs(), reference(**FAR_SLOW))
+
+
+def test_fixed_parameter_after_initialisation_is_refused(slave):
+    slave.initialise()
+    slave.set(scenario="site_w")
+    assert "fixed parameter" in slave.errors()[-1] and "scenario = 'site_w'" in slave.errors()[-1]
+    assert slave.get("scenario") == "standard"
+    assert slave.step() == FMI_DISCARD
+    slave.set(scenario="standard")  # its own value is accepted and clears the refusal
+    assert slave.step() == FMI_OK
+    assert_outputs_equal(slave.outputs(), reference())
+
+
+def test_prediction_refused_by_railvib_discards_the_step(slave, monkeypatch):
+    slave.initialise()
+    assert slave.step() == FMI_OK
+    before = slave.outputs()
+
+    def refuse(**kwargs):
+        raise ValueError("speed must lie in (0, 170) m/s, got 30.0")
+
+    monkeypatch.setattr(railvib, "predict", refuse)
+    slave.set(train_speed=30.0)
+    assert slave.step() == FMI_DISCARD
+    message = slave.errors()[-1]
+    assert "railvib.predict refused" in message and "train_speed = 30 m/s" in message
+    assert "speed must lie in (0, 170) m/s" in message
+    assert_outputs_equal(slave.outputs(), before)
+    assert slave.step() == FMI_DISCARD  # the same values are not tried again
+    monkeypatch.undo()
+    slave.set(**FAR_SLOW)
+    assert slave.step() == FMI_OK
+    assert_outputs_equal(slave.outputs(), reference(**FAR_SLOW))
+
+
+def test_non_finite_prediction_never_reaches_the_outputs(slave, monkeypatch):
+    def poisoned(**kwargs):
+        values = np.full(25, 1e-6)
+        values[3] = np.nan
+        return SimpleNamespace(
+            band_centres=band_centres(),
+            total=values,
+            dynamic=values,
+            static=values,
+            dynamic_load=np.ones(25),
+        )
+
+    monkeypatch.setattr(railvib, "predict", poisoned)
+    slave.initialise(distance=12.0)  # a value no test computed: the first prediction fails
+    outputs = slave.outputs()
+    assert all(np.all(outputs[k] == 0.0) for k in ("v_total", "v_static", "F_dynamic"))
+    assert "not finite" in slave.errors()[-1]
+    assert slave.step() == FMI_DISCARD
+    monkeypatch.undo()
+    slave.set(**FAR)
+    assert slave.step() == FMI_OK
+    assert_outputs_equal(slave.outputs(), reference(**FAR))
+
+
+def test_simulate_fmu_stopping_early_is_detected(unzipdir):
+    messages = []
+
+    def logger(_environment, _instance, status, _category, message):
+        messages.append((status, message.decode()))
+
+    good = simulate_fmu(str(unzipdir), stop_time=1.0, output_interval=0.25, output=["v_rms"])
+    assert good["time"][-1] == 1.0
+    bad = simulate_fmu(
+        str(unzipdir),
+        start_values={"distance": 500.0},
+        stop_time=1.0,
+        output_interval=0.25,
+        output=["v_rms"],
+        debug_logging=True,
+        logger=logger,
+    )
+    assert bad["time"][-1] != 1.0  # no exception: only the last time tells
+    assert np.all(np.isfinite(bad["v_rms"]))
+    assert any(status == FMI_ERROR and "distance = 500 m" in text for status, text in messages)
+
+
+# ----------------------------------------------------------------------------------------------
+# The FMU as shipped, in fresh processes (started by the ``fresh`` fixture, collected here)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_built_fmu_in_fresh_process_equals_predict(fresh):
+    report = fresh.json("bundle")
+    assert report["error"] is None, report["error"]
+    assert report["complete"] and report["last_time"] == report["stop_time"]
+    assert not [m for m in report["messages"] if m["status"] >= FMI_ERROR], report["messages"]
+    # the FMU imported the railvib bundled in its resources, not this source tree
+    assert _is_under(report["railvib_file"], Path(report["unzipdir"]) / "resources")
+    assert not _is_under(report["railvib_file"], ROOT)
+    assert report["parameters"]["train_speed"] == DEFAULTS["train_speed"]
+    assert_outputs_equal(report["outputs"], reference(), rtol=1e-10)
+
+
+def test_stopping_early_is_detected_in_fresh_process(fresh):
+    report = fresh.json("early")
+    assert report["error"] is None  # fmpy does not raise on fmi2Discard ...
+    assert report["last_time"] == 0.0 and not report["complete"]  # ... it stops early
+    assert any("train_speed = 150 m/s" in m["message"] for m in report["messages"])
+    assert all(math.isfinite(value) for value in report["outputs"].values())
+
+
+def test_instantiate_free_cycles_keep_memory_bounded(fresh):
+    result = fresh.json("cycles")
+    growth = result["rss_end"] - result["rss_start"]
+    assert growth < 100e6, f"RSS grew by {growth / 1e6:.1f} MB over 200 cycles"
+    assert result["sys_path_growth"] == 0  # one resources/ entry on sys.path, not one per cycle
+
+
+def _cosim_report(fresh, name: str) -> dict:
+    completed = fresh.result(name)
+    assert completed.returncode == 0, f"the libcosim host died:\n{completed.stderr[-3000:]}"
+    report = fresh.json(name)
+    if "skip" in report:
+        pytest.skip(f"libcosimpy: {report['skip']} (pip install -e '.[cosim]')")
+    return report
+
+
+def test_libcosimpy_runs_the_fmu_with_the_same_outputs(fresh):
+    report = _cosim_report(fresh, "cosim")
+    assert report["ok"] == [True, True], report
+    assert report["times_ns"] == [5 * COSIM_STEP_NS, 10 * COSIM_STEP_NS]
+    assert report["state"] == "STOPPED"
+    assert_outputs_equal(report["outputs"][0], reference(), rtol=1e-10)
+    assert_outputs_equal(report["outputs"][1], reference(**FAR), rtol=1e-10)  # tunable change
+    assert report["railvib_file"] and not _is_under(report["railvib_file"], ROOT)
+
+
+def test_libcosimpy_host_survives_bad_input(fresh):
+    report = _cosim_report(fresh, "cosim_bad")  # the process returned: the host survived
+    assert report["ok"] == [False] and report["state"] == "ERROR"
+    assert report["times_ns"] == [0]
+    assert all(
+        value == 0.0 or name.startswith("f_centre") for name, value in report["outputs"][0].items()
+    )
