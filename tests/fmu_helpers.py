@@ -16,6 +16,7 @@ FMU with libcosimpy, outputs in JSON).
 from __future__ import annotations
 
 import functools
+import itertools
 import json
 import os
 import subprocess
@@ -261,11 +262,27 @@ def assert_outputs_equal(outputs: dict, expected: dict, *, rtol: float = 1e-12) 
 # ----------------------------------------------------------------------------------------------
 
 
+# fmpy's native logger proxy (which formats the variadic message) keeps ONE Python logger for
+# the process: the one installed last gets the messages of every instance. So all instances
+# share one logger, which files each message under the instance name it carries.
+_MESSAGES: dict[str, list[tuple[int, str, str]]] = {}
+_LOGGER: list = []
+_COUNTER = itertools.count(1)
+
+
+def _file_message(_environment, instance, status, category, message) -> None:
+    name = (instance or b"").decode("utf-8", "replace")
+    _MESSAGES.setdefault(name, []).append(
+        (int(status), (category or b"").decode(), (message or b"").decode("utf-8", "replace"))
+    )
+
+
 class Slave:
     """One instance of the FMU in ``unzipdir``, with its log messages collected.
 
     ``messages`` holds (status, category, text) tuples; debug logging is on so that pythonfmu
     passes every message on. ``step`` returns the fmi2Status of fmi2DoStep instead of raising.
+    The instance name is ``name`` with a unique number (messages are filed by instance name).
     """
 
     def __init__(self, unzipdir: Path, model_description, name: str = "instance"):
@@ -279,11 +296,14 @@ class Slave:
         )
         from fmpy.logging import addLoggerProxy
 
-        self.messages: list[tuple[int, str, str]] = []
+        self.name = f"{name}-{next(_COUNTER)}"
+        self.messages = _MESSAGES.setdefault(self.name, [])
         self.variables = {v.name: v for v in model_description.modelVariables}
         self.time = 0.0
+        if not _LOGGER:
+            _LOGGER.append(fmi2CallbackLoggerTYPE(_file_message))
         callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
+        callbacks.logger = _LOGGER[0]
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(byref(callbacks))
@@ -292,16 +312,11 @@ class Slave:
             guid=model_description.guid,
             unzipDirectory=str(unzipdir),
             modelIdentifier=model_description.coSimulation.modelIdentifier,
-            instanceName=name,
+            instanceName=self.name,
         )
         self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         self._freed = False
         self._initialised = False
-
-    def _logger(self, _environment, _instance, status, category, message):
-        self.messages.append(
-            (int(status), (category or b"").decode(), (message or b"").decode("utf-8", "replace"))
-        )
 
     def errors(self) -> list[str]:
         """The messages logged with status fmi2Error or worse."""
@@ -355,6 +370,7 @@ class Slave:
             if self._initialised:
                 self.fmu.terminate()
             self.fmu.freeInstance()
+            _MESSAGES.pop(self.name, None)
 
     def __enter__(self) -> Slave:
         return self

@@ -246,6 +246,9 @@ def test_two_instances_stay_independent(unzipdir, model_description):
         assert_outputs_equal(second.outputs(), reference(**SITE_W))
         assert second.get("distance") == DEFAULTS["distance"]
         assert second.get("scenario") == "site_w" and first.get("scenario") == "standard"
+        first.set(train_speed=math.nan)  # a refusal in one instance leaves the other alone
+        assert first.step() == FMI_DISCARD and second.step() == FMI_OK
+        assert first.errors() and first.name in first.errors()[-1] and second.errors() == []
         first.free()
         assert second.step() == FMI_OK
         assert_outputs_equal(second.outputs(), reference(**SITE_W))
