@@ -1,0 +1,138 @@
+"""Point-load transfer function H_S(r, ω) = (1/2π) ∫₀^∞ H_zz(ξ, ω) J₀(ξr) ξ dξ (paper A1).
+
+Method
+------
+1. Closed-form parts (see :mod:`._spectral`) are transformed analytically:
+   a₀/ξ → a₀/r (Boussinesq), c₁/(ξ² + κ²)^{3/2} → c₁ e^{−κr}/κ, and the Rayleigh pole term
+   2ξ_R A (1/(ξ² − ξ_R²) − 1/(ξ² + β²)) → 2ξ_R A (K₀(iξ_R r) − K₀(βr)),
+   K₀(iz) = −(iπ/2) H₀⁽²⁾(z) (outgoing for exp(+iωt)).
+2. The remainder (smooth where the pole was subtracted, decaying like ξ⁻⁵) is integrated by the
+   trapezoidal rule in a mapped variable t, on one wavenumber grid shared by all frequencies:
+   t(ξ) = asinh(ξ/ξ_c)/ε + ξ/Δ, nodes at t = 0, 1, 2, …, weights dξ/dt. The step is thus
+   ε·ξ (relative) at small ξ, where the poles and branch points of low frequencies lie, and at
+   most Δ = 2π/(n_J r_max) (n_J nodes per period of J₀ at the largest distance) at large ξ.
+   The integrand is analytic in a strip about the real axis whose width is set by the damping
+   (poles and branch points lie about D·ξ below the axis), so the trapezoidal rule converges
+   like exp(−2πD/ε): with ε = D/3 the quadrature error is below 1e-8 (undamped branch points
+   of a half-space converge algebraically, like ε^1.5). The remainder is cut off above
+   ξ_max(ω) = M·ω/v_S,min (M = 12), which leaves a relative error below about 1e-4.
+3. With one grid, the integral for all distances and frequencies is one product
+   J₀(r ξᵀ) · (weights · ξ · remainder): no loop over (r, f) pairs.
+
+The accuracy reached with the default settings (tests/test_soil.py, benchmarks/bench_soil.py):
+relative change below 1e-5 when every step is halved and the cut-off doubled, for half-spaces
+and for the layered site-W soil at 3–50 m and 1–250 Hz.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import special
+
+from ._settings import Quadrature
+from ._spectral import SpectralModel, taper
+
+_CHUNK_ELEMENTS = 400_000
+
+
+def wavenumber_map(xi: np.ndarray, centre: float, step: float, period: float) -> np.ndarray:
+    """t(ξ) = asinh(ξ/ξ_c)/ε + ξ/Δ."""
+    return np.arcsinh(xi / centre) / step + xi / period
+
+
+def _map_derivative(xi: np.ndarray, centre: float, step: float, period: float) -> np.ndarray:
+    return 1.0 / (step * np.sqrt(xi * xi + centre * centre)) + 1.0 / period
+
+
+def mapped_grid(
+    centre: float, step: float, period: float, extent: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Trapezoidal nodes ξ_n = ξ(t = n) up to ``extent`` and their weights dξ/dt (rad/m)."""
+    count = int(np.ceil(wavenumber_map(extent, centre, step, period))) + 1
+    target = np.arange(count, dtype=float)
+    # t is increasing and concave: Newton from a point left of the root converges monotonically
+    xi = np.minimum(centre * np.sinh(0.5 * step * target), 0.5 * period * target)
+    for _ in range(200):
+        residual = wavenumber_map(xi, centre, step, period) - target
+        xi = xi - residual / _map_derivative(xi, centre, step, period)
+        if np.max(np.abs(residual)) < 1e-10:
+            break
+    weights = 1.0 / _map_derivative(xi, centre, step, period)
+    weights[0] *= 0.5
+    weights[-1] *= 0.5
+    return xi, weights
+
+
+def relative_step(model: SpectralModel, settings: Quadrature) -> float:
+    """ε: the relative wavenumber step that resolves the poles of the least damped medium."""
+    damping = model.min_damping
+    if model.pole is not None:
+        damping = max(damping, settings.pole_free_damping)
+    return min(settings.max_relative_step, damping / settings.points_per_width)
+
+
+def point_load_table(model: SpectralModel, r: np.ndarray, settings: Quadrature) -> np.ndarray:
+    """H_S(r, ω) for every distance ``r`` (m, 1-D) and every model frequency, m/N."""
+    r = np.asarray(r, dtype=float)
+    step = relative_step(model, settings)
+    centre = 0.25 * float(np.min(model.k_low))
+    period = 2.0 * np.pi / (settings.points_per_period * float(np.max(r)))
+    limits = model.remainder_cutoff(settings.truncation)
+    xi, weights = mapped_grid(centre, step, period, float(np.max(limits)))
+    bessel = special.j0(r[:, None] * xi[None, :])
+    table = np.empty((r.size, model.omega.size), dtype=complex)
+    for index in _frequency_chunks(xi, limits):
+        live = int(np.searchsorted(xi, limits[index[-1]], side="right"))
+        nodes = xi[:live, None]
+        weighted = model.weighted_remainder(nodes, index)
+        integrand = (weights[:live, None] * taper(nodes / limits[index])) * weighted
+        table[:, index] = bessel[:, :live] @ integrand.real + 1j * (
+            bessel[:, :live] @ integrand.imag
+        )
+    table /= 2.0 * np.pi
+    return table + analytic_parts(model, r)
+
+
+def _frequency_chunks(xi: np.ndarray, limits: np.ndarray):
+    """Index arrays of consecutive frequencies (ascending), sized to bound memory."""
+    start = 0
+    count = limits.size
+    while start < count:
+        live = max(int(np.searchsorted(xi, limits[start], side="right")), 1)
+        width = max(1, _CHUNK_ELEMENTS // live)
+        stop = min(count, start + width)
+        # the chunk's node count is set by its highest frequency: shrink until it fits
+        while stop - start > 1:
+            nodes = int(np.searchsorted(xi, limits[stop - 1], side="right"))
+            if nodes * (stop - start) <= _CHUNK_ELEMENTS:
+                break
+            stop = start + max(1, (stop - start) // 2)
+        yield np.arange(start, stop)
+        start = stop
+
+
+def analytic_parts(model: SpectralModel, r: np.ndarray) -> np.ndarray:
+    """Hankel transforms (1/2π) ∫ (·) J₀(ξr) ξ dξ of the closed-form parts, (n_r, n_f), m/N.
+
+    a₀/ξ → a₀/r; (ξ² + κ²)^{−3/2} → e^{−κr}/κ; (ξ² + κ²)^{−5/2} → (1 + κr) e^{−κr}/(3κ³);
+    1/(ξ² − ξ_R²) → K₀(iξ_R r) = −(iπ/2) H₀⁽²⁾(ξ_R r); 1/(ξ² + β²) → K₀(βr);
+    1/(ξ² + β²)² → r K₁(βr)/(2β).
+    """
+    r = np.asarray(r, dtype=float)[:, None]
+    a0 = model.static_coefficient()[None, :]
+    static_radius = model.static_radius()[None, :]
+    c1, c2, kappa = (part[None, :] for part in model.expansion_terms())
+    decay = np.exp(-kappa * r)
+    value = (
+        a0 * np.exp(-static_radius * r) / r
+        + c1 * decay / kappa
+        + c2 * (1.0 + kappa * r) * decay / (3.0 * kappa**3)
+    )
+    if model.pole is not None:
+        strength, pole, beta = (part[None, :] for part in model.pole_terms())
+        outgoing = -0.5j * np.pi * special.hankel2(0, pole * r)
+        regular = special.k0(beta * r) + (pole**2 + beta**2) * r * special.k1(beta * r) / (
+            2.0 * beta
+        )
+        value = value + strength * (outgoing - regular)
+    return value / (2.0 * np.pi)

@@ -1,0 +1,112 @@
+"""Closed-form integrals of the strip-load kernel sinc²(u) = (sin u / u)² (paper A2).
+
+For the strip compliance (1/π) ∫₀^∞ f(sqrt(ξ_x² + ξ_y²)) p²(ξ_x) dξ_x, p = sinc(ξ_x b/2), the
+closed-form parts of H_zz need (u = ξ_x b/2, η = ξ_y b/2, each derived from
+g(λ) = ∫₀^∞ (1 − cos λu)/u² k(u) du with g'' = ∫₀^∞ cos(λu) k(u) du, g(0) = g'(0) = 0):
+
+- S(η)  = ∫ sinc²(u) (u² + η²)^{−1/2} du = IK₀(2η)/η − Q(2η)/(2η²),
+- G₃(η) = ∫ sinc²(u) (u² + η²)^{−3/2} du = −(1/η) S'(η) = IK₀(2η)/η³ − Q(2η)/η⁴,
+- G₅(η) = ∫ sinc²(u) (u² + η²)^{−5/2} du = −(1/3η) G₃'(η) = (2η²K₀(2η) + 3η IK₀(2η) − 4Q(2η))/(3η⁶),
+- L₁(ζ) = ∫ sinc²(u) / (u² + ζ²) du = 2π ψ(2ζ),    ψ(w) = (w − 1 + e^{−w})/w³ (complex ζ, Re ζ ≥ 0),
+- L₂(ζ) = ∫ sinc²(u) / (u² + ζ²)² du = −(2π/ζ) ψ'(2ζ),
+
+with IK₀(x) = ∫₀^x K₀(t) dt and Q(x) = 1 − x K₁(x). Where the forms cancel (small arguments)
+series are used: Q(x) = −(x²/2)(L − ½) − (x⁴/16)(L − 5/4), L = ln(x/2) + γ_E (x < 5e-3,
+error < 1e-13), and the Taylor series of ψ, ψ' (|w| < 0.05, error < 1e-14).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import special
+
+_SERIES_Q = 5e-3
+_SERIES_PSI = 0.05
+
+
+def complex_expm1(z: np.ndarray) -> np.ndarray:
+    """e^z − 1 for complex z, accurate for small |z|."""
+    z = np.asarray(z, dtype=complex)
+    x, y = z.real, z.imag
+    real = np.expm1(x) * np.cos(y) - 2.0 * np.sin(0.5 * y) ** 2
+    return real + 1j * np.exp(x) * np.sin(y)
+
+
+def one_minus_xk1(x: np.ndarray) -> np.ndarray:
+    """Q(x) = 1 − x K₁(x) for x > 0, without cancellation at small x."""
+    x = np.asarray(x, dtype=float)
+    small = x < _SERIES_Q
+    safe = np.where(small, 1.0, x)
+    direct = 1.0 - safe * special.k1(safe)
+    tiny = np.where(small, x, 1.0)
+    log_term = np.log(0.5 * tiny) + np.euler_gamma
+    series = -0.5 * tiny**2 * (log_term - 0.5) - tiny**4 / 16.0 * (log_term - 1.25)
+    return np.where(small, series, direct)
+
+
+def _integral_k0(x: np.ndarray) -> np.ndarray:
+    return special.iti0k0(x)[1]
+
+
+def strip_kernels(eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(S, G₃, G₅)(η) for η > 0, sharing the special-function values."""
+    eta = np.asarray(eta, dtype=float)
+    x = 2.0 * eta
+    integral = _integral_k0(x)
+    q = one_minus_xk1(x)
+    static = integral / eta - q / (2.0 * eta**2)
+    third = integral / eta**3 - q / eta**4
+    fifth = (2.0 * eta**2 * special.k0(x) + 3.0 * eta * integral - 4.0 * q) / (3.0 * eta**6)
+    return static, third, fifth
+
+
+def strip_static_kernel(eta: np.ndarray) -> np.ndarray:
+    """S(η) = ∫₀^∞ sinc²(u) / sqrt(u² + η²) du, η > 0."""
+    return strip_kernels(eta)[0]
+
+
+def strip_kernel_3(eta: np.ndarray) -> np.ndarray:
+    """G₃(η) = ∫₀^∞ sinc²(u) (u² + η²)^{−3/2} du, η > 0."""
+    return strip_kernels(eta)[1]
+
+
+def strip_kernel_5(eta: np.ndarray) -> np.ndarray:
+    """G₅(η) = ∫₀^∞ sinc²(u) (u² + η²)^{−5/2} du, η > 0."""
+    return strip_kernels(eta)[2]
+
+
+def _psi(w: np.ndarray) -> np.ndarray:
+    """ψ(w) = (w − 1 + e^{−w}) / w³ for real or complex w with Re w ≥ 0, w ≠ 0."""
+    w = np.asarray(w)
+    expm1 = complex_expm1 if np.iscomplexobj(w) else np.expm1
+    small = np.abs(w) < _SERIES_PSI
+    safe = np.where(small, 1.0, w)
+    direct = (safe + expm1(-safe)) / safe**3
+    t = np.where(small, w, 1.0)
+    series = 0.5 / t - 1.0 / 6.0 + t / 24.0 - t**2 / 120.0 + t**3 / 720.0 - t**4 / 5040.0
+    series = series + t**5 / 40320.0
+    return np.where(small, series, direct)
+
+
+def _psi_prime(w: np.ndarray) -> np.ndarray:
+    """ψ'(w) for real w > 0."""
+    w = np.asarray(w, dtype=float)
+    small = w < _SERIES_PSI
+    safe = np.where(small, 1.0, w)
+    expm1 = np.expm1(-safe)
+    direct = -expm1 / safe**3 - 3.0 * (safe + expm1) / safe**4
+    t = np.where(small, w, 1.0)
+    series = -0.5 / t**2 + 1.0 / 24.0 - t / 60.0 + t**2 / 240.0 - t**3 / 1260.0
+    series = series + t**4 / 8064.0
+    return np.where(small, series, direct)
+
+
+def strip_pole_kernel(zeta: np.ndarray) -> np.ndarray:
+    """L₁(ζ) = ∫₀^∞ sinc²(u) / (u² + ζ²) du for real or complex ζ with Re ζ ≥ 0, ζ ≠ 0."""
+    return 2.0 * np.pi * _psi(2.0 * np.asarray(zeta))
+
+
+def strip_pole_kernel_2(zeta: np.ndarray) -> np.ndarray:
+    """L₂(ζ) = ∫₀^∞ sinc²(u) / (u² + ζ²)² du for real ζ > 0."""
+    zeta = np.asarray(zeta, dtype=float)
+    return -2.0 * np.pi / zeta * _psi_prime(2.0 * zeta)

@@ -1,0 +1,207 @@
+"""Stiffness matrices of layers over a half-space (P–SV waves), stable for any thickness.
+
+The P–SV problem of a surface load with radial wavenumber ξ is the plane-strain problem with
+wavenumber ξ along x (the Hankel transforms of u_r and u_z obey the same ODE in depth z), so
+the plane-strain stiffness matrices of Kausel & Roësset apply. Variables are the scaled
+displacements (ū, w) = (i u_x, u_z) and tractions (τ̄, σ) = (i τ_xz, σ_zz), z downwards; in
+them the matrices are symmetric, and the zz entry of their inverse is H_zz.
+
+Partial waves (per unit potential, ``d`` the distance from the reference interface):
+
+    P down:  (ξ, −ν_P, −2Gξν_P, G(2ξ² − s)) e^{−ν_P d}
+    S down:  (−ν_S, ξ, G(2ξ² − s), −2Gξν_S) e^{−ν_S d}
+
+Upgoing waves are the mirror images (ū, w, τ̄, σ) → (ū, −w, −τ̄, σ) referred to the bottom
+interface. Only decaying exponentials appear (|e^{−νd}| ≤ 1): no overflow for thick layers or
+large ξ. At low frequency the P and S columns coincide (ν_P → ν_S → ξ); the second column is
+therefore replaced by the divided difference (P + S)/(ν_P − ν_S), whose entries are written
+without cancellation (they stay finite at ω = 0, where they give the static z e^{−ξz} solution).
+With it the same formulas give the static stiffness exactly.
+
+The mirror symmetry splits a layer's 4×4 stiffness into two 2×2 blocks K± for the symmetric and
+antisymmetric motions; the stack is condensed from the half-space upwards with 2×2 algebra:
+K_top = K_s − K_a (K_s + M K_below M)⁻¹ K_a, K_s = (K₊ + K₋)/2, K_a = (K₊ − K₋)/2,
+M = diag(1, −1).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from ._halfspace import halfspace_compliance
+from ._media import Medium, vertical_wavenumber
+
+_DECOUPLED = 18.0
+
+
+class Mat2(NamedTuple):
+    """A field of 2×2 matrices [[a, b], [c, d]] stored entry by entry."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+
+    def __add__(self, other: Mat2) -> Mat2:  # type: ignore[override]
+        return Mat2(self.a + other.a, self.b + other.b, self.c + other.c, self.d + other.d)
+
+    def __sub__(self, other: Mat2) -> Mat2:
+        return Mat2(self.a - other.a, self.b - other.b, self.c - other.c, self.d - other.d)
+
+    def scale(self, factor: float) -> Mat2:
+        return Mat2(factor * self.a, factor * self.b, factor * self.c, factor * self.d)
+
+    def matmul(self, other: Mat2) -> Mat2:
+        return Mat2(
+            self.a * other.a + self.b * other.c,
+            self.a * other.b + self.b * other.d,
+            self.c * other.a + self.d * other.c,
+            self.c * other.b + self.d * other.d,
+        )
+
+    def inverse(self) -> Mat2:
+        det = self.a * self.d - self.b * self.c
+        return Mat2(self.d / det, -self.b / det, -self.c / det, self.a / det)
+
+    def mirrored(self) -> Mat2:
+        """M X M with M = diag(1, −1)."""
+        return Mat2(self.a, -self.b, -self.c, self.d)
+
+    def zz_of_inverse(self) -> np.ndarray:
+        """Entry (2, 2) of the inverse, a / det."""
+        return self.a / (self.a * self.d - self.b * self.c)
+
+
+class _Waves(NamedTuple):
+    """Wavenumbers and the regular column vectors of one medium at (ξ, ω)."""
+
+    xi: np.ndarray
+    nu_p: np.ndarray
+    nu_s: np.ndarray
+    delta: np.ndarray
+    modulus: np.ndarray
+    shear_term: np.ndarray  # G* (2ξ² − s)
+    p_column: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    s_column: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    regular_column: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _waves(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> _Waves:
+    s = medium.shear_wavenumber_squared(omega)
+    gamma = np.asarray(medium.gamma, dtype=float)
+    modulus = medium.complex_modulus
+    xi2 = xi * xi
+    nu_p = vertical_wavenumber(xi2, gamma * s)
+    nu_s = vertical_wavenumber(xi2, s)
+    nu_sum = nu_p + nu_s
+    delta = s * (1.0 - gamma) / nu_sum
+    ratio = nu_sum / (1.0 - gamma)
+    shear_term = modulus * (2.0 * xi2 - s)
+    p_column = (xi + 0j * nu_p, -nu_p, -2.0 * modulus * xi * nu_p, shear_term)
+    s_column = (-nu_s, xi + 0j * nu_s, shear_term, -2.0 * modulus * xi * nu_s)
+    regular_column = (
+        ratio / (xi + nu_s),
+        gamma * ratio / (xi + nu_p),
+        modulus * ratio * (2.0 * xi * gamma / (xi + nu_p) - 1.0),
+        modulus * ratio * (2.0 * xi / (xi + nu_s) - 1.0),
+    )
+    return _Waves(xi, nu_p, nu_s, delta, modulus, shear_term, p_column, s_column, regular_column)
+
+
+def _phi1(z: np.ndarray) -> np.ndarray:
+    """(e^z − 1)/z for complex z with Re z ≤ 0, accurate near 0 (1 at z = 0)."""
+    z = np.asarray(z, dtype=complex)
+    x, y = z.real, z.imag
+    expm1 = np.expm1(x) * np.cos(y) - 2.0 * np.sin(0.5 * y) ** 2 + 1j * np.exp(x) * np.sin(y)
+    small = np.abs(z) < 1e-8
+    safe = np.where(small, 1.0, z)
+    return np.where(small, 1.0 + 0.5 * z, expm1 / safe)
+
+
+def _exp_difference(waves: _Waves, distance: float) -> np.ndarray:
+    """(e^{−ν_S d} − e^{−ν_P d}) / (ν_P − ν_S), bounded and exact at ν_P = ν_S (d e^{−ξd})."""
+    delta = waves.delta
+    forward = delta.real >= 0.0
+    base = np.where(forward, waves.nu_s, waves.nu_p)
+    exponent = np.where(forward, -delta, delta) * distance
+    return distance * np.exp(-base * distance) * _phi1(exponent)
+
+
+def _interface_blocks(waves: _Waves, distance: float) -> tuple[Mat2, Mat2]:
+    """Displacement and traction rows of the two downgoing columns at depth ``distance``."""
+    if distance == 0.0:
+        decay = np.ones_like(waves.nu_p)
+        difference = np.zeros_like(waves.nu_p)
+    else:
+        decay = np.exp(-waves.nu_p * distance)
+        difference = _exp_difference(waves, distance)
+    p, s, r = waves.p_column, waves.s_column, waves.regular_column
+    col1 = [entry * decay for entry in p]
+    col2 = [r[i] * decay + s[i] * difference for i in range(4)]
+    displacement = Mat2(col1[0], col2[0], col1[1], col2[1])
+    traction = Mat2(col1[2], col2[2], col1[3], col2[3])
+    return displacement, traction
+
+
+def halfspace_stiffness(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> Mat2:
+    """2×2 surface stiffness of a half-space, N/m³ (scaled variables)."""
+    waves = _waves(xi, omega, medium)
+    displacement, traction = _interface_blocks(waves, 0.0)
+    return traction.matmul(displacement.inverse()).scale(-1.0)
+
+
+def layer_stiffness_blocks(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> tuple[Mat2, Mat2]:
+    """Symmetric and antisymmetric blocks (K_s, K_a) of a layer's 4×4 stiffness, N/m³.
+
+    K = [[K_s, K_a M], [M K_a, M K_s M]] relates the nodal forces (top, bottom) to the
+    displacements (top, bottom); M = diag(1, −1). With the mirrored bottom values
+    u_b' = M u_b, f_b' = M f_b the layer is symmetric, and sums and differences decouple:
+    K± = −(T₀ ± M_t T_h)(E₀ ± M E_h)⁻¹ (E, T: displacement and traction rows of the downgoing
+    columns at distance 0 and h; M_t = −M acts on the traction rows).
+    """
+    waves = _waves(xi, omega, medium)
+    top_u, top_t = _interface_blocks(waves, 0.0)
+    far_u, far_t = _interface_blocks(waves, medium.thickness)
+    mirrored_u = Mat2(far_u.a, far_u.b, -far_u.c, -far_u.d)
+    mirrored_t = Mat2(-far_t.a, -far_t.b, far_t.c, far_t.d)
+    plus = (top_t + mirrored_t).matmul((top_u + mirrored_u).inverse()).scale(-1.0)
+    minus = (top_t - mirrored_t).matmul((top_u - mirrored_u).inverse()).scale(-1.0)
+    return (plus + minus).scale(0.5), (plus - minus).scale(0.5)
+
+
+def layered_stiffness(
+    xi: np.ndarray, omega: np.ndarray, layers: Sequence[Medium], halfspace: Medium
+) -> Mat2:
+    """2×2 surface stiffness of layers (top first) over a half-space, N/m³."""
+    stiffness = halfspace_stiffness(xi, omega, halfspace)
+    for layer in reversed(layers):
+        symmetric, antisymmetric = layer_stiffness_blocks(xi, omega, layer)
+        coupling = (symmetric + stiffness.mirrored()).inverse()
+        stiffness = symmetric - antisymmetric.matmul(coupling).matmul(antisymmetric)
+    return stiffness
+
+
+def layered_compliance(
+    xi: np.ndarray, omega: np.ndarray, layers: Sequence[Medium], halfspace: Medium
+) -> np.ndarray:
+    """H_zz(ξ, ω) of layers over a half-space, m³/N (zz entry of the inverse stiffness).
+
+    Where the top layer's waves decay over its thickness by more than e^{−18}
+    (Re ν_S h > 18, Re ν_S ≤ Re ν_P there), the deeper media change H_zz by less than
+    e^{−2·18} relative: the top layer's closed-form half-space compliance is used.
+    """
+    xi, omega = np.broadcast_arrays(np.asarray(xi, dtype=float), np.asarray(omega, dtype=float))
+    if not layers:
+        return layered_stiffness(xi, omega, layers, halfspace).zz_of_inverse()
+    top = layers[0]
+    decay = vertical_wavenumber(xi * xi, top.shear_wavenumber_squared(omega)).real
+    decoupled = decay * top.thickness > _DECOUPLED
+    result = np.empty(xi.shape, dtype=complex)
+    result[decoupled] = halfspace_compliance(xi[decoupled], omega[decoupled], top)
+    coupled = ~decoupled
+    stiffness = layered_stiffness(xi[coupled], omega[coupled], layers, halfspace)
+    result[coupled] = stiffness.zz_of_inverse()
+    return result

@@ -1,0 +1,79 @@
+"""Material constants of a visco-elastic medium and the wavenumbers of its P and S waves.
+
+Time factor exp(+iωt). Hysteretic damping D enters as complex moduli G* = G (1 + 2iD) and
+M* = M (1 + 2iD) (the same factor for shear and P modulus, so γ = G/M stays real). The squared
+wavenumbers k² = ω²ρ/G* then have Im k² ≤ 0, and the vertical wavenumbers
+ν = sqrt(ξ² − k²) are taken with Re ν ≥ 0 (waves decay with depth) and, on the cut of an
+undamped medium, Im ν ≥ 0 (exp(−νz) = exp(−i|ν|z): energy travels downwards).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy import optimize
+
+
+class Medium(NamedTuple):
+    """Constants of one homogeneous medium (arrays allowed, broadcast along the frequency axis).
+
+    Fields: shear modulus G (Pa, real), γ = v_S²/v_P² (1), density ρ (kg/m³), damping D (1),
+    thickness h (m; ``inf`` for the half-space).
+    """
+
+    shear_modulus: np.ndarray | float
+    gamma: np.ndarray | float
+    density: np.ndarray | float
+    damping: np.ndarray | float
+    thickness: float = np.inf
+
+    @property
+    def complex_modulus(self) -> np.ndarray:
+        """G* = G (1 + 2iD), Pa."""
+        return self.shear_modulus * (1.0 + 2j * np.asarray(self.damping))
+
+    @property
+    def poisson_term(self) -> np.ndarray:
+        """1 − ν = 1 / (2 (1 − γ)), the factor of the static compliance (1 − ν)/(G ξ)."""
+        return 0.5 / (1.0 - np.asarray(self.gamma))
+
+    @property
+    def shear_velocity(self) -> np.ndarray:
+        """Undamped v_S = sqrt(G/ρ), m/s."""
+        return np.sqrt(np.asarray(self.shear_modulus) / np.asarray(self.density))
+
+    def shear_wavenumber_squared(self, omega: np.ndarray) -> np.ndarray:
+        """k_S² = ω²ρ/G*, (rad/m)²; complex with Im ≤ 0."""
+        return np.asarray(omega) ** 2 * self.density / self.complex_modulus
+
+
+def gamma_from_poisson(poisson_ratio: float) -> float:
+    """γ = v_S²/v_P² = (1 − 2ν) / (2 (1 − ν))."""
+    return (1.0 - 2.0 * poisson_ratio) / (2.0 * (1.0 - poisson_ratio))
+
+
+def vertical_wavenumber(xi2: np.ndarray, k2: np.ndarray) -> np.ndarray:
+    """ν = sqrt(ξ² − k²) with Re ν ≥ 0 and Im ν ≥ 0 where the medium is undamped.
+
+    ``k2`` has Im ≤ 0, so Im(ξ² − k²) ≥ 0; the absolute value fixes the sign of a zero
+    imaginary part, so that an undamped medium takes the outgoing branch +i|ν|.
+    """
+    k2 = np.asarray(k2, dtype=complex)
+    return np.sqrt((xi2 - k2.real) + 1j * np.abs(k2.imag))
+
+
+def rayleigh_velocity_ratio(poisson_ratio: float) -> float:
+    """v_R/v_S of an undamped half-space: the root in (0, 1) of the Rayleigh equation.
+
+    (2 − η²)² = 4 sqrt(1 − γη²) sqrt(1 − η²), η = v_R/v_S; the left-hand side minus the right
+    is negative on (0, η_R) and 1 at η = 1, and η_R > 0.87 for 0 ≤ ν < 0.5, so Brent's method
+    on [0.5, 1] finds it to round-off.
+    """
+    gamma = gamma_from_poisson(poisson_ratio)
+
+    def rayleigh(eta: float) -> float:
+        e2 = eta * eta
+        return (2.0 - e2) ** 2 - 4.0 * np.sqrt(1.0 - gamma * e2) * np.sqrt(1.0 - e2)
+
+    return float(optimize.brentq(rayleigh, 0.5, 1.0, xtol=1e-15, rtol=1e-15))

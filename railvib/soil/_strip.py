@@ -1,0 +1,283 @@
+"""Strip-load compliance H_SS(ξ_y, ω) of a track of width b and its Winkler fit (paper A2, A3).
+
+    H_SS(ξ_y, ω) = (1/2π) ∫_{−∞}^{∞} H_zz(sqrt(ξ_x² + ξ_y²), ω) p²(ξ_x) dξ_x,
+    p(ξ_x) = sin(ξ_x b/2) / (ξ_x b/2).
+
+Method
+------
+1. The closed-form parts of H_zz (:mod:`._spectral`) are integrated exactly with the kernels of
+   :mod:`._kernels` (static strip S(η), the regularised expansion terms, the Rayleigh pole).
+2. The remainder is integrated in ξ = sqrt(ξ_x² + ξ_y²) (Abel form),
+   (1/π) ∫_{ξ_y}^∞ ΔH(ξ) p²(sqrt(ξ² − ξ_y²)) ξ dξ / sqrt(ξ² − ξ_y²), by product integration:
+   ΔH is interpolated by local cubic Lagrange polynomials between nodes ξ_n shared by all
+   frequencies, and each interval is integrated exactly in u = sqrt(ξ² − ξ_y²) by Gauss–Legendre
+   points (the inverse square root disappears, p²(u) is smooth). This gives a matrix W(ξ_y, ξ_n)
+   independent of frequency: H_SS for all table wavenumbers and frequencies is one product
+   W · ΔH(ξ_n, ω). The nodes are geometric with relative step D/8 (at most 1 %) where poles
+   can lie (0.5 ω_min/v_P,max … 1.5 ω_max/v_S,min) and 4 % elsewhere; the remainder is tapered
+   off between ½ and 1 of max(12 ω/v_S,min, 20/h_top). Error of the quadrature: below 1e-4
+   (relative change when all steps are halved, tests/test_soil_strip.py).
+3. The remainder part is tabulated on a geometric ξ_y grid (relative step D/8 in the pole band,
+   4 % elsewhere) and interpolated to the requested wavenumbers by cubic Lagrange polynomials in
+   ln ξ_y; the closed-form parts are evaluated exactly at every requested point. Interpolation
+   error: below 1e-3 relative to |H_SS| (tested against direct evaluation at the requested
+   points, for the half-space and the layered site-W soil, 1–300 Hz).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._kernels import strip_kernels, strip_pole_kernel, strip_pole_kernel_2
+from ._settings import Quadrature
+from ._spectral import SpectralModel, taper
+
+_CHUNK_ELEMENTS = 400_000
+_PAIR_CHUNK = 400_000
+
+
+# --------------------------------------------------------------------------- closed-form parts
+def smooth_strip(model: SpectralModel, xi_y: np.ndarray, index: np.ndarray, width: float):
+    """(1/π) ∫ p² dξ_x of the smooth closed-form parts at (ξ_y, ω[index]), m²/N.
+
+    All closed-form parts except the pole term 1/(ξ² − ξ_R²) (:func:`sharp_pole_strip`).
+    ``xi_y`` and ``index`` broadcast; ξ_y = 0 is allowed where ω > 0.
+    """
+    half = 0.5 * width
+    a0 = model.static_coefficient()[index]
+    static_radius = model.static_radius()[index]
+    c1, c2, kappa = (part[index] for part in model.expansion_terms())
+    live = model.omega[index] > 0.0
+    # κ is the static radius where ω > 0; at ω = 0 only the static term is used
+    eta = np.sqrt(xi_y**2 + np.where(live, kappa, static_radius) ** 2) * half
+    static, third, fifth = strip_kernels(eta)
+    value = a0 * static + np.where(live, c1 * half**2 * third + c2 * half**4 * fifth, 0.0)
+    if model.pole is not None:
+        strength, pole, beta = (part[index] for part in model.pole_terms())
+        beta_zeta = np.sqrt(xi_y**2 + beta**2) * half
+        shape = -half * strip_pole_kernel(beta_zeta)
+        shape = shape - (pole**2 + beta**2) * half**3 * strip_pole_kernel_2(beta_zeta)
+        value = value + np.where(live, strength * shape, 0.0)
+    return value / np.pi
+
+
+def sharp_pole_strip(model: SpectralModel, xi_y: np.ndarray, index: np.ndarray, width: float):
+    """(1/π) ∫ P/(ξ_x² + ξ_y² − ξ_R²) p² dξ_x at (ξ_y, ω[index]), m²/N (0 without a pole).
+
+    Peaked like 1/sqrt(ξ_y² − ξ_R²) at ξ_y ≈ Re ξ_R: evaluated exactly, never interpolated.
+    """
+    if model.pole is None:
+        return np.zeros(np.broadcast_shapes(np.shape(xi_y), np.shape(index)), dtype=complex)
+    half = 0.5 * width
+    strength, pole, _ = (part[index] for part in model.pole_terms())
+    squared = xi_y**2 - pole**2
+    zeta = np.sqrt(squared.real + 1j * np.abs(squared.imag)) * half  # Re ζ ≥ 0, Im ζ ≥ 0
+    return strength * half * strip_pole_kernel(zeta) / np.pi
+
+
+def analytic_strip(model: SpectralModel, xi_y: np.ndarray, index: np.ndarray, width: float):
+    """All closed-form parts: :func:`smooth_strip` + :func:`sharp_pole_strip`, m²/N."""
+    return smooth_strip(model, xi_y, index, width) + sharp_pole_strip(model, xi_y, index, width)
+
+
+# --------------------------------------------------------------------------- grids
+def geometric_nodes(low: float, high: float, band: tuple[float, float], fine: float, coarse: float):
+    """Geometric nodes from ``low`` to ``high``: relative step ``fine`` inside ``band``."""
+    edges = sorted({low, high, *(min(max(b, low), high) for b in band)})
+    pieces = []
+    for left, right in zip(edges[:-1], edges[1:], strict=True):
+        if right <= left:
+            continue
+        inside = band[0] <= 0.5 * (left + right) <= band[1]
+        step = fine if inside else coarse
+        count = max(1, int(np.ceil(np.log(right / left) / np.log1p(step))))
+        pieces.append(np.geomspace(left, right, count + 1)[:-1])
+    pieces.append(np.array([high]))
+    return np.concatenate(pieces)
+
+
+def pole_band(model: SpectralModel) -> tuple[float, float]:
+    """Wavenumbers where poles and branch points can lie, rad/m (empty if ω = 0 only)."""
+    live = model.omega > 0.0
+    if not np.any(live):
+        return (np.inf, np.inf)
+    return 0.5 * float(np.min(model.k_low[live])), 1.5 * float(np.max(model.k_high[live]))
+
+
+def damping_step(model: SpectralModel, settings: Quadrature, per_width: float, cap: float):
+    """Relative step resolving the pole widths D·ξ with ``per_width`` points."""
+    damping = model.min_damping
+    if model.pole is not None:
+        damping = max(damping, settings.pole_free_damping)
+    return min(cap, damping / per_width)
+
+
+# --------------------------------------------------------------------------- product integration
+def _lagrange_denominators(nodes: np.ndarray) -> np.ndarray:
+    """Π_{m≠k} (x_k − x_m) of every 4-node stencil starting at s = 0 … n − 4, shape (n − 3, 4)."""
+    stencils = nodes[np.arange(nodes.size - 3)[:, None] + np.arange(4)[None, :]]
+    denominators = np.ones(stencils.shape)
+    for k in range(4):
+        for m in range(4):
+            if m != k:
+                denominators[:, k] *= stencils[:, k] - stencils[:, m]
+    return denominators
+
+
+def _lagrange_basis(x: np.ndarray, stencil_nodes: np.ndarray, denominators: np.ndarray):
+    """Cubic Lagrange basis at ``x`` (m,) on its stencil (m, 4) with the denominators (m, 4)."""
+    d = x[:, None] - stencil_nodes
+    d01, d23 = d[:, 0] * d[:, 1], d[:, 2] * d[:, 3]
+    numerators = np.stack((d[:, 1] * d23, d[:, 0] * d23, d01 * d[:, 3], d01 * d[:, 2]), axis=1)
+    return numerators / denominators
+
+
+def _stencil_start(interval: np.ndarray, count: int) -> np.ndarray:
+    return np.clip(interval - 1, 0, count - 4)
+
+
+def strip_weights(xi_y: np.ndarray, nodes: np.ndarray, width: float, gauss: int) -> np.ndarray:
+    """W with (1/π) ∫_{ξ_y}^∞ f(ξ) p² ξ dξ / sqrt(ξ² − ξ_y²) ≈ Σ_n W[i, n] f(ξ_n).
+
+    ``xi_y`` (shape (n_t,)) lie in [nodes[0], nodes[-1]] or are 0 (then the piece (0, ξ_0)
+    takes f(ξ_0), the function being even and smooth there).
+    """
+    count = nodes.size
+    points, gauss_weights = np.polynomial.legendre.leggauss(gauss)
+    denominators = _lagrange_denominators(nodes)
+    result = np.zeros((xi_y.size, count))
+    first = np.clip(np.searchsorted(nodes, xi_y, side="right") - 1, 0, count - 2)
+    per_row = count - 1 - first
+    for block in _row_chunks(per_row):
+        rows = np.arange(block.start, block.stop)
+        row = np.repeat(rows, per_row[block])
+        starts = np.repeat(np.cumsum(per_row[block]) - per_row[block], per_row[block])
+        interval = first[row] + np.arange(row.size) - starts
+        target = xi_y[row]
+        u_left = np.sqrt(np.maximum(np.maximum(nodes[interval], target) ** 2 - target**2, 0.0))
+        u_right = np.sqrt(nodes[interval + 1] ** 2 - target**2)
+        start = _stencil_start(interval, count)
+        stencil = start[:, None] + np.arange(4)[None, :]
+        stencil_nodes, stencil_denominators = nodes[stencil], denominators[start]
+        half_length = 0.5 * (u_right - u_left)
+        middle = 0.5 * (u_right + u_left)
+        contributions = np.zeros(stencil.shape)
+        for point, weight in zip(points, gauss_weights, strict=True):
+            u = middle + half_length * point
+            xi = np.sqrt(u * u + target * target)
+            kernel = _sinc2(0.5 * width * u) * (weight * half_length)
+            basis = _lagrange_basis(xi, stencil_nodes, stencil_denominators)
+            contributions += basis * kernel[:, None]
+        local = ((row - block.start)[:, None] * count + stencil).ravel()
+        size = (block.stop - block.start) * count
+        result[block] += np.bincount(local, contributions.ravel(), size).reshape(-1, count)
+    result[xi_y == 0.0, 0] += nodes[0]
+    return result / np.pi
+
+
+def _row_chunks(per_row: np.ndarray):
+    cumulative = np.cumsum(per_row)
+    start = 0
+    while start < per_row.size:
+        base = cumulative[start] - per_row[start]
+        stop = int(np.searchsorted(cumulative, base + _PAIR_CHUNK, side="right"))
+        stop = max(stop, start + 1)
+        yield slice(start, stop)
+        start = stop
+
+
+def _sinc2(x: np.ndarray) -> np.ndarray:
+    return np.sinc(x / np.pi) ** 2
+
+
+def remainder_values(model: SpectralModel, nodes: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """Tapered remainder ΔH(ξ_n, ω) for all nodes and model frequencies, (n, n_f), m³/N."""
+    values = np.zeros((nodes.size, model.omega.size), dtype=complex)
+    order = np.argsort(limits, kind="stable")
+    order = order[limits[order] > 0.0]  # a static half-space has no remainder
+    for block in _node_blocks(nodes, limits[order]):
+        index = order[block]
+        live = int(np.searchsorted(nodes, limits[index].max(), side="right"))
+        xi = nodes[:live, None]
+        values[:live, index] = model.remainder(xi, index) * taper(xi / limits[index])
+    return values
+
+
+def _node_blocks(nodes: np.ndarray, sorted_limits: np.ndarray):
+    start = 0
+    while start < sorted_limits.size:
+        live = max(int(np.searchsorted(nodes, sorted_limits[start], side="right")), 1)
+        stop = min(sorted_limits.size, start + max(1, _CHUNK_ELEMENTS // live))
+        while stop - start > 1:
+            top = int(np.searchsorted(nodes, sorted_limits[stop - 1], side="right"))
+            if top * (stop - start) <= _CHUNK_ELEMENTS:
+                break
+            stop = start + max(1, (stop - start) // 2)
+        yield np.arange(start, stop)
+        start = stop
+
+
+def remainder_table(
+    model: SpectralModel,
+    xi_y: np.ndarray,
+    width: float,
+    settings: Quadrature,
+) -> np.ndarray:
+    """(1/π) ∫ ΔH p² dξ_x at the wavenumbers ``xi_y`` (n_t,) for all frequencies, (n_t, n_f)."""
+    limits = model.remainder_cutoff(settings.truncation)
+    positive = xi_y[xi_y > 0.0]
+    scales = [float(np.min(positive))] if positive.size else []
+    band = pole_band(model)
+    if np.isfinite(band[0]):
+        scales.append(0.5 * band[0])
+    low = 0.5 * min(scales)
+    if np.any(xi_y == 0.0):
+        low *= 1e-3  # the piece (0, ξ_0) is taken as ξ_0·ΔH(ξ_0): error O((ξ_0 / k)²)
+    high = float(np.max(limits))
+    table = np.zeros((xi_y.size, model.omega.size), dtype=complex)
+    if not high > low:  # a static half-space: H_zz is its closed-form part
+        return table
+    fine = damping_step(
+        model, settings, settings.strip_points_per_width, settings.strip_max_relative_step
+    )
+    coarse = max(fine, settings.strip_max_relative_step)
+    nodes = geometric_nodes(low, high, band, fine, coarse)
+    inside = xi_y <= high
+    if not np.any(inside):
+        return table
+    weights = strip_weights(xi_y[inside], nodes, width, settings.gauss_points)
+    values = remainder_values(model, nodes, limits)
+    table[inside] = weights @ values.real + 1j * (weights @ values.imag)
+    return table
+
+
+# --------------------------------------------------------------------------- table, interpolation
+def table_nodes(
+    xi_min: float, xi_max: float, model: SpectralModel, settings: Quadrature
+) -> np.ndarray:
+    """Geometric ξ_y table from ``xi_min`` to ``xi_max``, fine in the pole band, rad/m."""
+    per_width = (
+        settings.table_points_per_width
+        if model.pole is None
+        else settings.smooth_table_points_per_width
+    )
+    fine = damping_step(model, settings, per_width, settings.table_max_relative_step)
+    nodes = geometric_nodes(
+        xi_min, xi_max, pole_band(model), fine, settings.table_max_relative_step
+    )
+    if nodes.size < 4:
+        nodes = np.geomspace(xi_min, max(xi_max, 1.01 * xi_min), 4)
+    return nodes
+
+
+def interpolate_table(
+    table: np.ndarray, nodes: np.ndarray, xi: np.ndarray, index: np.ndarray
+) -> np.ndarray:
+    """Cubic Lagrange interpolation in ln ξ of ``table`` (n_t, n_f) at (ξ, frequency index)."""
+    log_nodes = np.log(nodes)
+    log_xi = np.log(xi)
+    position = np.clip(np.searchsorted(log_nodes, log_xi, side="right") - 1, 0, nodes.size - 2)
+    start = _stencil_start(position, nodes.size)
+    stencil = start[:, None] + np.arange(4)[None, :]
+    basis = _lagrange_basis(log_xi, log_nodes[stencil], _lagrange_denominators(log_nodes)[start])
+    return np.sum(basis * table[stencil, index[:, None]], axis=1)
