@@ -107,11 +107,12 @@ class SpectralModel:
         """(P = 2ξ_R A, ξ_R, β = |ξ_R|) per frequency; P = 0 where there is no pole (ω = 0)."""
         if self.pole is None:
             zero = np.zeros(self.omega.shape, dtype=complex)
-            return zero, zero + 1.0, np.ones(self.omega.shape)
+            return zero, zero + 1j, np.ones(self.omega.shape)
         pole, residue = self.pole
         live = self.omega > 0.0
         strength = np.where(live, 2.0 * pole * residue, 0.0)
-        return strength, np.where(live, pole, 1.0), np.where(live, np.abs(pole), 1.0)
+        # where there is no pole, ξ_R = i keeps every formula finite (its strength is 0)
+        return strength, np.where(live, pole, 1j), np.where(live, np.abs(pole), 1.0)
 
     def weighted_remainder(self, xi: np.ndarray, index: np.ndarray) -> np.ndarray:
         """ξ (H_zz minus its closed-form parts) at (ξ, ω[index]), m²/N; shape (n, 1) of ξ ≥ 0.

@@ -50,8 +50,10 @@ def smooth_strip(model: SpectralModel, xi_y: np.ndarray, index: np.ndarray, widt
     live = model.omega[index] > 0.0
     # κ is the static radius where ω > 0; at ω = 0 only the static term is used
     eta = np.sqrt(xi_y**2 + np.where(live, kappa, static_radius) ** 2) * half
-    static, third, fifth = strip_kernels(eta)
+    defined = eta > 0.0  # η = 0 only at ξ_y = 0, ω = 0 (a table entry never returned)
+    static, third, fifth = strip_kernels(np.where(defined, eta, 1.0))
     value = a0 * static + np.where(live, c1 * half**2 * third + c2 * half**4 * fifth, 0.0)
+    value = np.where(defined, value, 0.0)
     if model.pole is not None:
         strength, pole, beta = (part[index] for part in model.pole_terms())
         beta_zeta = np.sqrt(xi_y**2 + beta**2) * half

@@ -9,7 +9,7 @@ integral of Appendix A with scipy, which shares no code with the implementation.
 from __future__ import annotations
 
 import numpy as np
-from scipy import integrate
+from scipy import integrate, special
 
 
 def gamma(poisson_ratio: float) -> float:
@@ -85,24 +85,23 @@ def static_strip_compliance(
 
 
 def strip_compliance_by_quadrature(
-    compliance, xi: float, f: float, width: float, breakpoints: np.ndarray
+    compliance, xi: float, f: float, width: float, breakpoints: np.ndarray, nodes: int = 12
 ) -> complex:
-    """(1/π) ∫₀^∞ H_zz(sqrt(x² + ξ²), f) p²(x) dx by adaptive quadrature between breakpoints.
+    """(1/π) ∫₀^∞ H_zz(sqrt(x² + ξ²), f) p²(x) dx by Gauss–Legendre panels between breakpoints.
 
-    ``compliance(kappa, f)`` is any H_zz (m³/N); beyond the last breakpoint X the static tail
-    (1 − ν)/(G* κ) is assumed, whose integral is below 1e-6 of the total for X ≥ 2000/b.
+    Direct integration over x = ξ_x (no substitution, nothing subtracted): ``compliance(kappa,
+    f)`` is any vectorised H_zz (m³/N), evaluated once on all nodes. Beyond the last breakpoint
+    X the integrand is taken as its static tail (1 − ν)/(G* κ) · sin²(xb/2)/(xb/2)², whose
+    integral (1/π) a₀ (2/b²) / (2X²) (the mean of sin² is ½) is added; its error is below
+    1e-8 of the total for X ≥ 2000 rad/m.
     """
     a = 0.5 * width
-
-    def integrand(x: float, part: int) -> float:
-        value = compliance(np.sqrt(x * x + xi * xi), f) * np.sinc(a * x / np.pi) ** 2
-        return float(np.real(value) if part == 0 else np.imag(value))
-
-    total = 0.0 + 0.0j
-    for left, right in zip(breakpoints[:-1], breakpoints[1:], strict=True):
-        for part, unit in ((0, 1.0), (1, 1j)):
-            value = integrate.quad(
-                integrand, left, right, args=(part,), limit=200, epsabs=0.0, epsrel=1e-11
-            )[0]
-            total += unit * value
-    return total / np.pi
+    points, weights = special.roots_legendre(nodes)
+    left, right = breakpoints[:-1, None], breakpoints[1:, None]
+    x = (0.5 * (left + right) + 0.5 * (right - left) * points[None, :]).ravel()
+    w = (0.5 * (right - left) * weights[None, :]).ravel()
+    values = compliance(np.sqrt(x * x + xi * xi), f) * np.sinc(a * x / np.pi) ** 2
+    end = breakpoints[-1]
+    static = end * compliance(end, f)  # a₀ at the last breakpoint (H_zz → a₀/κ)
+    tail = static / (width**2 * end**2)
+    return (np.sum(w * values) + tail) / np.pi
