@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._validate import as_frequencies
-from ._wavenumber import DEFAULT_QUADRATURE, WavenumberQuadrature
+from ._wavenumber import DEFAULT_QUADRATURE, STATIC_QUADRATURE, WavenumberQuadrature
 from .support import SupportKind
 from .track import Track
 from .track_response import (
@@ -117,8 +117,8 @@ def stiffness_transfer(
     f: object,
     speed: float,
     *,
-    support: SupportKind = "continuous",
-    quadrature: WavenumberQuadrature = DEFAULT_QUADRATURE,
+    support: SupportKind = "winkler",
+    quadrature: WavenumberQuadrature = STATIC_QUADRATURE,
 ) -> np.ndarray:
     """Effective rail irregularity per relative support-stiffness variation H_kT (formula 15), m.
 
@@ -138,8 +138,9 @@ def stiffness_transfer(
         Frequencies, Hz, >= 0.
     speed : float
         Train speed v_T, m/s, > 0.
-    support : {"continuous", "winkler"}
-        How a soil object supports the track.
+    support : {"winkler", "continuous"}
+        How a soil object supports the track; the Winkler fit by default, because formula 15
+        perturbs a local support stiffness (see :func:`railvib.stiffness_variation_filter`).
     quadrature : WavenumberQuadrature
         Wavenumber quadrature.
     """

@@ -417,7 +417,9 @@ def _dynamic_loads(track, soil, vehicle, irregularities, points, transfer, grid,
     h_v = vehicle_track_transfer(vehicle, track, soil, f, support=support)
     h_v_eff = vehicle_track_transfer(vehicle, track, soil, f, effective=True, support=support)
     h_st = support_filter(track, soil, f, speed, support=support)
-    h_kt = vehicle.axle_load * stiffness_variation_filter(track, soil, f, speed, support=support)
+    # formula 15 perturbs a local support: on a continuous soil, its Winkler fit (see
+    # railvib.stiffness_variation_filter)
+    h_kt = vehicle.axle_load * stiffness_variation_filter(track, soil, f, speed, support="winkler")
     h_t = track_force_transfer(track, soil, f, support=support)
     bands = irregularities.bands(grid.centres, speed)
     transfers = {

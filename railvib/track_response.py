@@ -236,7 +236,7 @@ def stiffness_variation_filter(
     f: object,
     speed: float,
     *,
-    support: SupportKind = "continuous",
+    support: SupportKind = "winkler",
     quadrature: WavenumberQuadrature = STATIC_QUADRATURE,
 ) -> np.ndarray:
     """Effective rail irregularity per relative support variation and per axle load, m/N.
@@ -248,10 +248,20 @@ def stiffness_variation_filter(
     ξ_V → 0 it is −k_0 ∂u_R/∂k_0, the change of the static rail deflection when the whole support
     gets stiffer (3/4 of the static deflection for one beam on a Winkler support).
 
+    The perturbation k_S = k_0 + k_1 e^{iξ_V y} of formulas 13–15 varies a local support
+    stiffness, so a soil object supports the track here by its fitted Winkler approximation by
+    default. With ``support="continuous"`` the variation is added to the continuous strip
+    stiffness instead; its static value vanishes like 1/ln(1/ξ) at long wavelengths (the
+    half-space's static line-load deflection diverges), which makes H_kT(0) about 8 times larger
+    and moves its cut-off below that of H_sT, against the paper's Fig. 5b
+    (tests/test_track_paper.py).
+
     Parameters
     ----------
-    track, soil, f, speed, support
+    track, soil, f, speed
         As :func:`support_filter`.
+    support : {"winkler", "continuous"}
+        How a soil object supports the track (default: the Winkler fit, see above).
     quadrature : WavenumberQuadrature
         Wavenumber quadrature (the integrand is static and smooth: the default panels of 0.05
         ξ_c give a relative error below 1e-7 of the peak value, tests/test_track.py).

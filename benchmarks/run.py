@@ -1,0 +1,233 @@
+"""railvib benchmark suite: one table of wall times, peak memory and reached accuracy.
+
+    python benchmarks/run.py            # full run (a few minutes)
+    python benchmarks/run.py --quick    # fewer repetitions and smaller sweeps (< 1 minute)
+
+Every case runs in this process: "cold" cases empty railvib's in-memory caches first
+(railvib._memo.clear_caches), "warm" cases repeat a call whose transfer functions are cached.
+Times are medians over repetitions; peak memory is the tracemalloc peak of the case (numpy
+reports its buffers to tracemalloc). The FMU cases run the FMU benchmark (benchmarks/bench_fmu.py)
+in fresh processes and are skipped with --no-fmu. Targets (issue 7, this 2-core machine): warm
+predict site W < 1 s, cold < 10 s, layered soil 6 × 500 < 5 s, FMU step without change < 50 µs,
+peak memory < 1 GB.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+import tracemalloc
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import railvib  # noqa: E402
+from railvib._memo import clear_caches  # noqa: E402
+from railvib.models import load_scenario  # noqa: E402
+from railvib.passage import BandGrid  # noqa: E402
+
+ROWS: list[tuple[str, str, str, str]] = []
+
+
+def measure(function: Callable[[], object], *, repeats: int, cold: bool) -> tuple[float, float]:
+    """Median wall time (s) and peak traced memory (MB) of ``function``."""
+    times = []
+    peak = 0.0
+    for _ in range(repeats):
+        if cold:
+            clear_caches()
+        tracemalloc.start()
+        started = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - started)
+        peak = max(peak, tracemalloc.get_traced_memory()[1] / 1e6)
+        tracemalloc.stop()
+    return statistics.median(times), peak
+
+
+def row(case: str, seconds: float, megabytes: float, accuracy: str = "") -> None:
+    ROWS.append((case, _time(seconds), f"{megabytes:8.1f}", accuracy))
+    print(f"  {case:<58} {_time(seconds):>10} {megabytes:8.1f} MB  {accuracy}", flush=True)
+
+
+def _time(seconds: float) -> str:
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.1f} µs"
+    if seconds < 1.0:
+        return f"{seconds * 1e3:.1f} ms"
+    return f"{seconds:.2f} s"
+
+
+def track_cases(repeats: int) -> None:
+    scenario = load_scenario("standard")
+    track, soil, vehicle = scenario.track, scenario.soil, scenario.vehicle
+    f = np.linspace(1.0, 250.0, 500)
+    speed = 160 / 3.6
+    for support in ("winkler", "continuous"):
+        fine = railvib.WavenumberQuadrature().refined(2)
+        reference = railvib.track_stiffness(track, soil, f, support=support, quadrature=fine)
+
+        def quantities(support=support):
+            railvib.track_stiffness(track, soil, f, support=support)
+            railvib.vehicle_track_transfer(vehicle, track, soil, f, support=support)
+            railvib.support_filter(track, soil, f, speed, support=support)
+            railvib.stiffness_transfer(vehicle, track, soil, f, speed, support=support)
+
+        seconds, peak = measure(quantities, repeats=repeats, cold=True)
+        error = np.max(
+            np.abs(railvib.track_stiffness(track, soil, f, support=support) / reference - 1)
+        )
+        row(
+            f"track K_T, H_V, H_sT, H_kT, 500 f, {support} soil",
+            seconds,
+            peak,
+            f"K_T vs 2x refined: {error:.1e}",
+        )
+
+
+def soil_cases(repeats: int) -> None:
+    soil = load_scenario("site_w").soil
+    r = np.array([3.0, 5.0, 10.0, 20.0, 30.0, 50.0])[:, None]
+    f = np.linspace(1.0, 250.0, 500)[None, :]
+    seconds, peak = measure(lambda: soil.point_load_transfer(r, f), repeats=repeats, cold=True)
+    accuracy = ""
+    refine = getattr(soil, "point_load_transfer_error", None)
+    if callable(refine):
+        accuracy = f"quadrature error estimate {refine(r, f):.1e}"
+    row("layered soil (site W) H_S, 6 distances x 500 f", seconds, peak, accuracy)
+
+
+def predict_cases(repeats: int) -> None:
+    scenario = load_scenario("site_w")
+    distances = np.array(scenario.distances)
+    speed = 160 / 3.6
+
+    def run(method: str, realisations: int = 100):
+        return railvib.predict(
+            scenario=scenario,
+            speed=speed,
+            stiffness_scatter=0.5,
+            distance=distances,
+            method=method,
+            realisations=realisations,
+        )
+
+    for method in ("expectation", "monte-carlo"):
+        seconds, peak = measure(lambda m=method: run(m), repeats=max(1, repeats // 2), cold=True)
+        row(f"predict site W, 5 distances, {method}, cold", seconds, peak)
+        run(method)
+        seconds, peak = measure(lambda m=method: run(m), repeats=repeats, cold=False)
+        row(f"predict site W, 5 distances, {method} (100 real.), warm", seconds, peak)
+
+
+def scaling_cases(quick: bool) -> None:
+    scenario = load_scenario("standard")
+    speed = 160 / 3.6
+
+    def fit(xs, ts):
+        return np.polyfit(np.log(xs), np.log(ts), 1)[0]
+
+    counts = (10, 100, 300) if quick else (10, 100, 300, 1000)
+    times = []
+    for n in counts:
+        railvib.predict(
+            scenario=scenario, speed=speed, distance=5.0, method="monte-carlo", realisations=n
+        )
+        t, _ = measure(
+            lambda n=n: railvib.predict(
+                scenario=scenario, speed=speed, distance=5.0, method="monte-carlo", realisations=n
+            ),
+            repeats=1,
+            cold=False,
+        )
+        times.append(t)
+    row(f"scaling: realisations {counts}", times[-1], 0.0, f"exponent {fit(counts, times):.2f}")
+
+    lengths = (30.0, 100.0, 300.0) if quick else (30.0, 100.0, 300.0, 600.0)
+    points, times = [], []
+    for length in lengths:
+        p = railvib.ExcitationPoints(length=length)
+        points.append(p.count)
+        t, _ = measure(
+            lambda p=p: railvib.predict(
+                scenario=scenario,
+                speed=speed,
+                distance=5.0,
+                points=p,
+                method="monte-carlo",
+                realisations=50,
+            ),
+            repeats=1,
+            cold=True,
+        )
+        times.append(t)
+    row(
+        f"scaling: excitation points {tuple(points)} (cold)",
+        times[-1],
+        0.0,
+        f"exponent {fit(points, times):.2f}",
+    )
+
+    per_band = (8, 16, 32) if quick else (8, 16, 32, 64)
+    sizes, times = [], []
+    for m in per_band:
+        grid = BandGrid(points_per_band=m)
+        sizes.append(grid.frequencies.size)
+        t, _ = measure(
+            lambda g=grid: railvib.predict(scenario=scenario, speed=speed, distance=5.0, grid=g),
+            repeats=1,
+            cold=True,
+        )
+        times.append(t)
+    row(
+        f"scaling: frequencies {tuple(sizes)} (cold)",
+        times[-1],
+        0.0,
+        f"exponent {fit(sizes, times):.2f}",
+    )
+
+
+def fmu_cases() -> None:
+    completed = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "bench_fmu.py")],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        check=False,
+    )
+    print(completed.stdout)
+    if completed.returncode != 0:
+        print(completed.stderr, file=sys.stderr)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repetitions, < 1 minute")
+    parser.add_argument("--no-fmu", action="store_true", help="skip the FMU cases")
+    args = parser.parse_args()
+    repeats = 1 if args.quick else 5
+    print(
+        f"railvib {railvib.__version__} on {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, numpy {np.__version__}"
+    )
+    print(f"  {'case':<58} {'time':>10} {'peak':>11}  accuracy")
+    track_cases(repeats)
+    soil_cases(repeats)
+    predict_cases(repeats)
+    scaling_cases(args.quick)
+    if not args.no_fmu:
+        fmu_cases()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
