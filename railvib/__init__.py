@@ -8,9 +8,11 @@ from . import bands
 from ._wavenumber import WavenumberQuadrature
 from .interaction import force_transfer, stiffness_transfer, vehicle_track_transfer
 from .irregularity import IrregularitySpectra
+from .models import Scenario, list_models, load_scenario, load_soil, load_track, load_vehicle
 from .passage import BandGrid
 from .predict import Prediction, predict
 from .pulses import ExcitationPoints
+from .soil import HalfSpace, Layer, LayeredSoil
 from .support import CallableSupport, ContinuousSupport, WinklerSupport
 from .track import Beam, Coupling, Track, ballast_track, single_beam_track
 from .track_response import (
@@ -30,8 +32,12 @@ __all__ = [
     "ContinuousSupport",
     "Coupling",
     "ExcitationPoints",
+    "HalfSpace",
     "IrregularitySpectra",
+    "Layer",
+    "LayeredSoil",
     "Prediction",
+    "Scenario",
     "Track",
     "Vehicle",
     "WavenumberQuadrature",
@@ -39,6 +45,11 @@ __all__ = [
     "ballast_track",
     "bands",
     "force_transfer",
+    "list_models",
+    "load_scenario",
+    "load_soil",
+    "load_track",
+    "load_vehicle",
     "predict",
     "single_beam_track",
     "static_track_stiffness",
