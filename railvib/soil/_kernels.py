@@ -81,11 +81,12 @@ def _psi(w: np.ndarray) -> np.ndarray:
     expm1 = complex_expm1 if np.iscomplexobj(w) else np.expm1
     small = np.abs(w) < _SERIES_PSI
     safe = np.where(small, 1.0, w)
-    direct = (safe + expm1(-safe)) / safe**3
-    t = np.where(small, w, 1.0)
-    series = 0.5 / t - 1.0 / 6.0 + t / 24.0 - t**2 / 120.0 + t**3 / 720.0 - t**4 / 5040.0
-    series = series + t**5 / 40320.0
-    return np.where(small, series, direct)
+    result = (safe + expm1(-safe)) / safe**3
+    if np.any(small):
+        t = w[small]
+        series = 0.5 / t - 1.0 / 6.0 + t / 24.0 - t**2 / 120.0 + t**3 / 720.0 - t**4 / 5040.0
+        result[small] = series + t**5 / 40320.0
+    return result
 
 
 def _psi_prime(w: np.ndarray) -> np.ndarray:
@@ -94,11 +95,12 @@ def _psi_prime(w: np.ndarray) -> np.ndarray:
     small = w < _SERIES_PSI
     safe = np.where(small, 1.0, w)
     expm1 = np.expm1(-safe)
-    direct = -expm1 / safe**3 - 3.0 * (safe + expm1) / safe**4
-    t = np.where(small, w, 1.0)
-    series = -0.5 / t**2 + 1.0 / 24.0 - t / 60.0 + t**2 / 240.0 - t**3 / 1260.0
-    series = series + t**4 / 8064.0
-    return np.where(small, series, direct)
+    result = -expm1 / safe**3 - 3.0 * (safe + expm1) / safe**4
+    if np.any(small):
+        t = w[small]
+        series = -0.5 / t**2 + 1.0 / 24.0 - t / 60.0 + t**2 / 240.0 - t**3 / 1260.0
+        result[small] = series + t**4 / 8064.0
+    return result
 
 
 def strip_pole_kernel(zeta: np.ndarray) -> np.ndarray:

@@ -460,6 +460,10 @@ def halfspace_model(medium: Medium, omega: np.ndarray, ratio: float) -> Spectral
         k_low=np.broadcast_to(k_low, omega.shape),
         k_high=np.broadcast_to(k_high, omega.shape),
         min_damping=float(np.min(medium.damping)),
+        slowness=(
+            float(np.min(np.sqrt(medium.gamma) / velocity)),
+            float(np.max(1.0 / velocity)),
+        ),
     )
 
 
@@ -558,6 +562,7 @@ class LayeredSoil(_SoilMethods):
             k_low=omega / v_p,
             k_high=omega / v_s,
             min_damping=min(m.damping for m in materials),
+            slowness=(1.0 / v_p, 1.0 / v_s),
             top_thickness=self.layers[0].thickness if self.layers else math.inf,
         )
 

@@ -62,6 +62,9 @@ class SpectralModel:
         Smallest and largest wavenumber of the media, ω/v_P,max and ω/v_S,min, rad/m.
     min_damping : float
         Smallest damping ratio of the media, 1.
+    slowness : tuple of float
+        (1/v_P,max, 1/v_S,min) over the media and frequencies, s/m: k_low/ω and k_high/ω as
+        exact material constants (grids built from them do not depend on the frequencies).
     top_thickness : float
         Thickness of the top layer, m (inf for a half-space): the deeper media influence H_zz
         by about e^{−2ξh}, so the remainder extends to ξ ≈ 20/h.
@@ -74,6 +77,7 @@ class SpectralModel:
     k_low: np.ndarray
     k_high: np.ndarray
     min_damping: float
+    slowness: tuple[float, float]
     top_thickness: float = np.inf
 
     def remainder_cutoff(self, truncation: float) -> np.ndarray:

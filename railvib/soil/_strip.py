@@ -28,12 +28,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._cache import cache_key, transfer_cache
 from ._kernels import strip_kernels, strip_pole_kernel, strip_pole_kernel_2
 from ._settings import Quadrature
 from ._spectral import SpectralModel, taper
 
 _CHUNK_ELEMENTS = 400_000
 _PAIR_CHUNK = 400_000
+CANONICAL_BAND = (1.0, 300.0)
 
 
 # --------------------------------------------------------------------------- closed-form parts
@@ -83,27 +85,78 @@ def analytic_strip(model: SpectralModel, xi_y: np.ndarray, index: np.ndarray, wi
 
 
 # --------------------------------------------------------------------------- grids
-def geometric_nodes(low: float, high: float, band: tuple[float, float], fine: float, coarse: float):
-    """Geometric nodes from ``low`` to ``high``: relative step ``fine`` inside ``band``."""
+def geometric_nodes(
+    low: float,
+    high: float,
+    band: tuple[float, float],
+    fine: float,
+    coarse: float,
+    below: float | None = None,
+) -> np.ndarray:
+    """Geometric nodes from ``low`` to ``high``: relative step ``fine`` inside ``band``,
+    ``coarse`` above it and ``below`` (default ``coarse``) under it."""
+    below = coarse if below is None else below
     edges = sorted({low, high, *(min(max(b, low), high) for b in band)})
     pieces = []
     for left, right in zip(edges[:-1], edges[1:], strict=True):
         if right <= left:
             continue
-        inside = band[0] <= 0.5 * (left + right) <= band[1]
-        step = fine if inside else coarse
+        middle = 0.5 * (left + right)
+        inside = band[0] <= middle <= band[1]
+        step = fine if inside else (below if middle < band[0] else coarse)
         count = max(1, int(np.ceil(np.log(right / left) / np.log1p(step))))
         pieces.append(np.geomspace(left, right, count + 1)[:-1])
     pieces.append(np.array([high]))
     return np.concatenate(pieces)
 
 
-def pole_band(model: SpectralModel) -> tuple[float, float]:
-    """Wavenumbers where poles and branch points can lie, rad/m (empty if ω = 0 only)."""
+def canonical_frequencies(model: SpectralModel) -> tuple[float, float] | None:
+    """Frequency range (Hz) the wavenumber grids are built for: at least 1–300 Hz, else whole
+    decades around the model's positive frequencies (None if there are none).
+
+    Grids then depend on the soil and on this range only, not on the frequencies of a call, so
+    that the frequency-independent quadrature matrix is reused by every call (the track model
+    asks for a few frequencies at a time).
+    """
     live = model.omega > 0.0
     if not np.any(live):
+        return None
+    f = model.omega[live] / (2.0 * np.pi)
+    low, high = CANONICAL_BAND
+    if np.min(f) < low:
+        low = 10.0 ** np.floor(np.log10(np.min(f)))
+    if np.max(f) > high:
+        high = 10.0 ** np.ceil(np.log10(np.max(f)))
+    return float(low), float(high)
+
+
+def _per_omega(model: SpectralModel) -> tuple[float, float]:
+    return model.slowness
+
+
+def pole_band(model: SpectralModel) -> tuple[float, float]:
+    """Wavenumbers where poles and branch points can lie at the canonical frequencies, rad/m:
+    0.5 ω_low/v_P,max … 1.5 ω_high/v_S,min ((inf, inf) if ω = 0 only)."""
+    frequencies = canonical_frequencies(model)
+    if frequencies is None:
         return (np.inf, np.inf)
-    return 0.5 * float(np.min(model.k_low[live])), 1.5 * float(np.max(model.k_high[live]))
+    low, high = _per_omega(model)
+    return 0.5 * low * 2.0 * np.pi * frequencies[0], 1.5 * high * 2.0 * np.pi * frequencies[1]
+
+
+def node_extent(model: SpectralModel, settings: Quadrature) -> float:
+    """Largest wavenumber of the remainder at the canonical frequencies, rad/m."""
+    frequencies = canonical_frequencies(model)
+    layered = 20.0 / model.top_thickness if np.isfinite(model.top_thickness) else 0.0
+    if frequencies is None:
+        return layered
+    dynamic = settings.truncation * _per_omega(model)[1] * 2.0 * np.pi * frequencies[1]
+    return max(dynamic, layered)
+
+
+def snapped_range(low: float, high: float) -> tuple[float, float]:
+    """[low, high] widened to whole decades."""
+    return 10.0 ** np.floor(np.log10(low)), 10.0 ** np.ceil(np.log10(high))
 
 
 def damping_step(model: SpectralModel, settings: Quadrature, per_width: float, cap: float):
@@ -219,35 +272,54 @@ def _node_blocks(nodes: np.ndarray, sorted_limits: np.ndarray):
         start = stop
 
 
+def strip_nodes(model: SpectralModel, xi_y: np.ndarray, settings: Quadrature) -> np.ndarray:
+    """Nodes ξ_n of the remainder for the table wavenumbers ``xi_y`` (empty if none needed).
+
+    Relative step D/n (``strip_points_per_width``, at most 1 %) in the pole band, 1 % above it
+    (the taper region), 4 % below it (where the remainder is smooth).
+    """
+    positive = xi_y[xi_y > 0.0]
+    band = pole_band(model)
+    scales = [float(np.min(positive))] if positive.size else []
+    if np.isfinite(band[0]):
+        scales.append(0.5 * band[0])
+    low = 0.5 * min(scales)
+    if np.any(xi_y == 0.0):
+        low *= 1e-3  # the piece (0, ξ_0) is taken as ξ_0·ΔH(ξ_0): error O((ξ_0 / k)²)
+    high = node_extent(model, settings)
+    if not high > low:  # a static half-space: H_zz is its closed-form part
+        return np.zeros(0)
+    fine = damping_step(
+        model, settings, settings.strip_points_per_width, settings.strip_max_relative_step
+    )
+    coarse = max(fine, settings.strip_max_relative_step)
+    below = max(fine, settings.table_max_relative_step)
+    return geometric_nodes(low, high, band, fine, coarse, below)
+
+
 def remainder_table(
     model: SpectralModel,
     xi_y: np.ndarray,
     width: float,
     settings: Quadrature,
 ) -> np.ndarray:
-    """(1/π) ∫ ΔH p² dξ_x at the wavenumbers ``xi_y`` (n_t,) for all frequencies, (n_t, n_f)."""
-    limits = model.remainder_cutoff(settings.truncation)
-    positive = xi_y[xi_y > 0.0]
-    scales = [float(np.min(positive))] if positive.size else []
-    band = pole_band(model)
-    if np.isfinite(band[0]):
-        scales.append(0.5 * band[0])
-    low = 0.5 * min(scales)
-    if np.any(xi_y == 0.0):
-        low *= 1e-3  # the piece (0, ξ_0) is taken as ξ_0·ΔH(ξ_0): error O((ξ_0 / k)²)
-    high = float(np.max(limits))
+    """(1/π) ∫ ΔH p² dξ_x at the wavenumbers ``xi_y`` (n_t,) for all frequencies, (n_t, n_f).
+
+    The frequency-independent matrix W(ξ_y, ξ_n) is cached (:data:`transfer_cache`).
+    """
     table = np.zeros((xi_y.size, model.omega.size), dtype=complex)
-    if not high > low:  # a static half-space: H_zz is its closed-form part
+    nodes = strip_nodes(model, xi_y, settings)
+    if nodes.size < 4:
         return table
-    fine = damping_step(
-        model, settings, settings.strip_points_per_width, settings.strip_max_relative_step
-    )
-    coarse = max(fine, settings.strip_max_relative_step)
-    nodes = geometric_nodes(low, high, band, fine, coarse)
-    inside = xi_y <= high
+    inside = xi_y <= nodes[-1]
     if not np.any(inside):
         return table
-    weights = strip_weights(xi_y[inside], nodes, width, settings.gauss_points)
+    rows = xi_y[inside]
+    key = cache_key("strip_weights", rows, nodes, width, settings.gauss_points)
+    weights = transfer_cache.get_or_compute(
+        key, lambda: strip_weights(rows, nodes, width, settings.gauss_points)
+    )
+    limits = model.remainder_cutoff(settings.truncation)
     values = remainder_values(model, nodes, limits)
     table[inside] = weights @ values.real + 1j * (weights @ values.imag)
     return table
@@ -257,7 +329,9 @@ def remainder_table(
 def table_nodes(
     xi_min: float, xi_max: float, model: SpectralModel, settings: Quadrature
 ) -> np.ndarray:
-    """Geometric ξ_y table from ``xi_min`` to ``xi_max``, fine in the pole band, rad/m."""
+    """Geometric ξ_y table covering [``xi_min``, ``xi_max``] (widened to whole decades, so that
+    calls with similar ranges share it), fine in the pole band, rad/m."""
+    xi_min, xi_max = snapped_range(xi_min, xi_max)
     per_width = (
         settings.table_points_per_width
         if model.pole is None
@@ -280,6 +354,14 @@ def interpolate_table(
     log_xi = np.log(xi)
     position = np.clip(np.searchsorted(log_nodes, log_xi, side="right") - 1, 0, nodes.size - 2)
     start = _stencil_start(position, nodes.size)
-    stencil = start[:, None] + np.arange(4)[None, :]
-    basis = _lagrange_basis(log_xi, log_nodes[stencil], _lagrange_denominators(log_nodes)[start])
-    return np.sum(basis * table[stencil, index[:, None]], axis=1)
+    denominators = _lagrange_denominators(log_nodes)[start]
+    d = [log_xi - log_nodes[start + k] for k in range(4)]
+    d01, d23 = d[0] * d[1], d[2] * d[3]
+    numerators = (d[1] * d23, d[0] * d23, d01 * d[3], d01 * d[2])
+    flat = table.reshape(-1)
+    columns = table.shape[1]
+    base = start * columns + index
+    result = np.zeros(xi.shape, dtype=complex)
+    for k in range(4):
+        result += (numerators[k] / denominators[:, k]) * flat[base + k * columns]
+    return result
