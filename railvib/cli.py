@@ -1,0 +1,442 @@
+"""The ``railvib`` command line: predictions, the model library, the paper's figures.
+
+``railvib predict --scenario site_w --speed-kmh 160 --scatter 0.5 --distance 30`` prints the
+one-third-octave band table; ``--format json|csv`` and ``--plot FILE.png`` give the same data for
+machines and eyes. ``railvib models`` lists ``models/``; ``railvib figures --out DIR`` reproduces
+the paper's figures (PNG and CSV per panel). Bad arguments print a message naming the value and
+its allowed range and exit with 2; nothing half-written is left behind (files are written to a
+temporary name, then renamed, and output paths are checked before the computation starts).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+#: Allowed range of the support stiffness scatter q (formula 24), 1.
+SCATTER_RANGE = (0.0, 0.95)
+#: Fraction of the slowest shear-wave velocity of the soil below which railvib models the train.
+SUBSONIC_FRACTION = 0.85
+_PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with exit code 2 and a one-line message for every usage error."""
+
+    def error(self, message: str) -> None:  # pragma: no cover - argparse calls exit
+        self.print_usage(sys.stderr)
+        self.exit(2, f"railvib: error: {message}\n")
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="railvib", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    predict = commands.add_parser(
+        "predict",
+        help="predict the band spectra of a passage",
+        description="One-third-octave band spectra of the ground vibration of a train passage "
+        "(velocities in m/s, dynamic axle load in N).",
+    )
+    predict.add_argument("--scenario", default="standard", help="model set in models/scenarios")
+    speed = predict.add_mutually_exclusive_group()
+    speed.add_argument(
+        "--speed-kmh", type=_finite, help="train speed, km/h (default: the scenario's highest)"
+    )
+    speed.add_argument("--speed", type=_finite, help="train speed, m/s")
+    predict.add_argument(
+        "--scatter",
+        type=_finite,
+        default=0.5,
+        help="support stiffness scatter q, 1, in [0, 0.95] (default 0.5)",
+    )
+    predict.add_argument(
+        "--distance",
+        type=_finite,
+        nargs="+",
+        default=None,
+        help="distances from the track, m, > 0 (default: the scenario's)",
+    )
+    predict.add_argument(
+        "--method",
+        choices=("expectation", "monte-carlo"),
+        default="expectation",
+        help="scattered axle pulses: closed-form expectation (default) or the paper's "
+        "stochastic simulation",
+    )
+    predict.add_argument(
+        "--realisations",
+        type=_integer,
+        default=100,
+        help="realisations of --method monte-carlo, in [1, 100000] (default 100)",
+    )
+    predict.add_argument("--seed", type=_integer, default=1, help="random seed (default 1)")
+    predict.add_argument(
+        "--support",
+        choices=("continuous", "winkler"),
+        default="continuous",
+        help="track support: the continuous soil (default) or its fitted Winkler approximation",
+    )
+    predict.add_argument(
+        "--pulse-filter",
+        choices=("track", "paper"),
+        default="track",
+        help="axle-pulse filter: the track model's H_sT (default) or the paper's "
+        "1/(1+(f/f_0)^4), f_0 = 13 Hz at 160 km/h",
+    )
+    predict.add_argument(
+        "--points-per-band",
+        type=_integer,
+        default=16,
+        help="frequency points per band, in [1, 4096] (default 16; fewer is faster, coarser)",
+    )
+    predict.add_argument("--format", choices=("table", "json", "csv"), default="table")
+    predict.add_argument("--output", type=Path, help="write to this file instead of stdout")
+    predict.add_argument("--plot", type=Path, help="also write a band plot (PNG, PDF, SVG)")
+
+    commands.add_parser(
+        "models",
+        help="list the parameter sets in models/",
+        description="List the tracks, soils, vehicles and scenarios in models/.",
+    )
+
+    figures = commands.add_parser(
+        "figures",
+        help="reproduce the paper's figures",
+        description="Reproduce the calculated figures of Auersch (2022) as PNG, with one CSV "
+        "per panel.",
+    )
+    figures.add_argument("--out", type=Path, required=True, help="output directory")
+    figures.add_argument(
+        "--realisations",
+        type=_integer,
+        default=100,
+        help="realisations of the stochastic simulation, in [1, 100000] (default 100)",
+    )
+    figures.add_argument("--only", nargs="+", help="figure names, e.g. fig6 fig10 figA2")
+    figures.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke-test setting: coarse grids and a Winkler track support (seconds, not minutes)",
+    )
+    figures.add_argument(
+        "--method",
+        choices=("monte-carlo", "expectation"),
+        default="monte-carlo",
+        help="scattered axle pulses: the paper's stochastic simulation (default) or the "
+        "closed-form expectation",
+    )
+    figures.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit code: 0 ok, 2 bad arguments or input (message on stderr), 130 interrupted.
+    """
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "predict":
+            return _predict(args)
+        if args.command == "models":
+            return _models()
+        return _figures(args)
+    except ValueError as error:
+        print(f"railvib: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("\nrailvib: interrupted", file=sys.stderr)
+        return 130
+
+
+# --------------------------------------------------------------------------- predict
+def _slowest_shear_wave_velocity(soil: object) -> float | None:
+    layers = getattr(soil, "layers", ())
+    halfspace = getattr(soil, "halfspace", soil)
+    velocities = [layer.shear_wave_velocity for layer in layers]
+    if hasattr(halfspace, "shear_wave_velocity"):
+        velocities.append(halfspace.shear_wave_velocity)
+    return min(velocities) if velocities else None
+
+
+def _speed(args: argparse.Namespace, scenario) -> float:
+    """The train speed in m/s, checked against (0, 0.85 v_S,min) in the user's unit."""
+    slowest = _slowest_shear_wave_velocity(scenario.soil)
+    limit = SUBSONIC_FRACTION * slowest if slowest is not None else math.inf
+    if args.speed is not None:
+        option, value, factor, unit = "--speed", args.speed, 1.0, "m/s"
+    elif args.speed_kmh is not None:
+        option, value, factor, unit = "--speed-kmh", args.speed_kmh, 1.0 / 3.6, "km/h"
+    else:
+        return scenario.speeds[-1] if scenario.speeds else 160 / 3.6
+    if not 0.0 < value * factor < limit:
+        bound = f"{limit / factor:.4g}" if math.isfinite(limit) else "inf"
+        reason = (
+            f" (below {SUBSONIC_FRACTION:g} of the slowest shear-wave velocity "
+            f"{slowest:g} m/s of the soil of scenario {scenario.name!r})"
+            if math.isfinite(limit)
+            else ""
+        )
+        raise ValueError(f"{option} must lie in (0, {bound}) {unit}{reason}, got {value:g}")
+    return value * factor
+
+
+def _check_arguments(args: argparse.Namespace) -> None:
+    low, high = SCATTER_RANGE
+    if not low <= args.scatter <= high:
+        raise ValueError(f"--scatter must lie in [{low:g}, {high:g}], got {args.scatter:g}")
+    for x in args.distance or ():
+        if not x > 0.0:
+            raise ValueError(f"--distance must lie in (0, inf) m, got {x:g}")
+    if not 1 <= args.realisations <= 100_000:
+        raise ValueError(f"--realisations must lie in [1, 100000], got {args.realisations}")
+    if not 1 <= args.points_per_band <= 4096:
+        raise ValueError(f"--points-per-band must lie in [1, 4096], got {args.points_per_band}")
+    if not 0 <= args.seed < 2**63:
+        raise ValueError(f"--seed must lie in [0, 2^63), got {args.seed}")
+    if args.output is not None:
+        _check_writable("--output", args.output)
+    if args.plot is not None:
+        if args.plot.suffix.lower() not in _PLOT_SUFFIXES:
+            raise ValueError(
+                f"--plot must end in one of {', '.join(_PLOT_SUFFIXES)}, got {str(args.plot)!r}"
+            )
+        _check_writable("--plot", args.plot)
+
+
+def _check_writable(option: str, path: Path) -> None:
+    """Refuse, before any computation, a path whose file could not be written."""
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise ValueError(f"{option} must name a file, got the folder {str(path)!r}")
+    if not folder.is_dir():
+        raise ValueError(f"{option} folder does not exist: {str(folder)!r} (for {str(path)!r})")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"{option} folder is not writable: {str(folder)!r} (for {str(path)!r})")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ValueError(f"{option} file is not writable: {str(path)!r}")
+
+
+def _predict(args: argparse.Namespace) -> int:
+    from .models import load_scenario
+    from .passage import BandGrid
+    from .predict import predict
+
+    _check_arguments(args)
+    scenario = load_scenario(args.scenario)
+    speed = _speed(args, scenario)
+    distances = args.distance if args.distance else list(scenario.distances)
+    prediction = predict(
+        scenario=scenario,
+        speed=speed,
+        stiffness_scatter=args.scatter,
+        distance=np.array(distances, dtype=float),
+        method=args.method,
+        realisations=args.realisations,
+        seed=args.seed,
+        support=args.support,
+        pulse_filter=args.pulse_filter,
+        grid=BandGrid(points_per_band=args.points_per_band),
+        progress=sys.stderr.isatty(),
+    )
+    text = _render(prediction, args.format, args.scenario)
+    if args.plot is not None:
+        _plot(prediction, args.plot, args.scenario)
+    if args.output is not None:
+        write_atomically(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+#: Band-table columns: (CSV/JSON name, table heading, Prediction attribute).
+_COLUMNS = (
+    ("v_total_m_per_s", "v_total/(m/s)", "total"),
+    ("v_static_m_per_s", "v_static/(m/s)", "static"),
+    ("v_quasi_static_m_per_s", "v_quasi/(m/s)", "quasi_static"),
+    ("v_scattered_m_per_s", "v_scatt/(m/s)", "scattered"),
+    ("v_dynamic_m_per_s", "v_dyn/(m/s)", "dynamic"),
+)
+
+
+def _table(prediction, scenario: str) -> str:
+    """The band table: one block per distance, every component, units in the headings."""
+    settings = prediction.settings
+    lines = [
+        f"railvib prediction: scenario {scenario}, train speed {prediction.speed * 3.6:g} km/h "
+        f"({prediction.speed:.4g} m/s), support stiffness scatter q = "
+        f"{settings['stiffness_scatter']:g}, method {settings['method']}",
+        "one-third-octave band rms velocities over T_ref = "
+        f"{settings['reference_time']:g} s; static = quasi-static + scattered axle pulses, "
+        "total = static + dynamic (energy sums)",
+    ]
+    headings = [heading for _, heading, _ in _COLUMNS] + ["F_dyn/N"]
+    for i, x in enumerate(np.atleast_1d(prediction.distance)):
+        lines.append("")
+        lines.append(f"distance {x:g} m")
+        lines.append(f"{'f/Hz':>7} " + " ".join(f"{h:>14}" for h in headings))
+        for j, fc in enumerate(prediction.nominal_centres):
+            values = [np.atleast_2d(getattr(prediction, a))[i, j] for _, _, a in _COLUMNS]
+            values.append(prediction.dynamic_load[j])
+            lines.append(f"{fc:7g} " + " ".join(f"{v:14.4e}" for v in values))
+        rms = np.sqrt(np.sum(np.atleast_2d(prediction.total)[i] ** 2))
+        lines.append(f"{'rms':>7} {rms:14.4e}")
+    return "\n".join(lines) + "\n"
+
+
+def _render(prediction, kind: str, scenario: str) -> str:
+    if kind == "table":
+        return _table(prediction, scenario)
+    rows = _rows(prediction)
+    if kind == "json":
+        payload = {
+            "scenario": scenario,
+            "speed_m_per_s": prediction.speed,
+            "speed_km_per_h": prediction.speed * 3.6,
+            "distances_m": [float(x) for x in np.atleast_1d(prediction.distance)],
+            "settings": prediction.settings,
+            "units": {
+                "band_centre": "Hz",
+                "velocity": "m/s (band rms over the reference time)",
+                "force": "N",
+                "distance": "m",
+            },
+            "bands": rows,
+        }
+        return json.dumps(payload, indent=2) + "\n"
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def _rows(prediction) -> list[dict]:
+    rows = []
+    distances = np.atleast_1d(prediction.distance)
+    for i, x in enumerate(distances):
+        for j, fc in enumerate(prediction.nominal_centres):
+            row = {"distance_m": float(x), "band_centre_Hz": float(fc)}
+            for name, _, attribute in _COLUMNS:
+                row[name] = float(np.atleast_2d(getattr(prediction, attribute))[i, j])
+            row["F_dynamic_N"] = float(prediction.dynamic_load[j])
+            rows.append(row)
+    return rows
+
+
+def _plot(prediction, path: Path, scenario: str) -> None:
+    import matplotlib
+
+    from .plotting import new_figure, plot_band_spectrum, save_figure, third_octave_axes
+
+    with matplotlib.rc_context({"legend.fontsize": 8, "axes.titlesize": 9}):
+        figure, axes = new_figure()
+        totals = np.atleast_2d(prediction.total) * 1e3
+        for i, x in enumerate(np.atleast_1d(prediction.distance)):
+            plot_band_spectrum(axes, prediction.band_centres, totals[i], label=f"x = {x:g} m")
+        third_octave_axes(axes, quantity="Velocity", unit="mm/s")
+        peak = float(np.max(totals)) if np.any(totals > 0) else 1.0
+        top = 10.0 ** np.ceil(np.log10(peak) + 0.05)
+        axes.set_ylim(top * 1e-4, top)
+        axes.set_title(
+            f"{scenario}, {prediction.speed * 3.6:g} km/h, "
+            f"q = {prediction.settings['stiffness_scatter']:g} (total, band rms)"
+        )
+        axes.legend()
+        save_figure(figure, path, dpi=110)
+
+
+# --------------------------------------------------------------------------- models, figures
+def _models() -> int:
+    from .models import list_models, models_directory
+
+    print(f"models in {models_directory()}")
+    for kind, entries in list_models().items():
+        print(f"\n{kind}:")
+        for name, description in entries.items():
+            print(f"  {name:<22} {description}")
+    return 0
+
+
+def _figures(args: argparse.Namespace) -> int:
+    from .figures import figure_names, reproduce
+
+    figure_names(args.only)  # unknown names: exit 2 before any work
+    if not 1 <= args.realisations <= 100_000:
+        raise ValueError(f"--realisations must lie in [1, 100000], got {args.realisations}")
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"--out must be a folder, got the file {str(args.out)!r}")
+    written = reproduce(
+        args.out,
+        realisations=args.realisations,
+        only=args.only,
+        progress=not args.no_progress,
+        quick=args.quick,
+        method=args.method,
+    )
+    print(f"wrote {len(written)} files to {args.out}")
+    return 0
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder, then rename.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        Target file; its folder must exist.
+    text : str
+        The content (UTF-8).
+
+    Raises
+    ------
+    ValueError
+        If the folder does not exist or cannot be written.
+    """
+    from .figures import write_text_atomically
+
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ValueError(f"--output folder does not exist: {str(path.parent)!r}")
+    try:
+        write_text_atomically(path, text)
+    except OSError as error:
+        raise ValueError(f"cannot write {str(path)!r}: {error.strerror}") from None
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
