@@ -82,9 +82,8 @@ def bench_strip(soil, quick: bool) -> None:
     if not quick:
         rng = np.random.default_rng(1)
         rows, columns = rng.integers(0, 500, 200), rng.integers(0, 3000, 200)
-        direct = np.array(
-            [soil.strip_stiffness(xi[i, j], f[i, 0], width) for i, j in zip(rows, columns)]
-        )
+        pairs = zip(rows, columns, strict=True)
+        direct = np.array([soil.strip_stiffness(xi[i, j], f[i, 0], width) for i, j in pairs])
         error = np.abs(value[rows, columns] / direct - 1.0)
         line += f"   interpolation max {error.max():.1e}  median {np.median(error):.1e}"
     print(line + f"   finite {bool(np.all(np.isfinite(value)))}")

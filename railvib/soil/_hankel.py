@@ -2,26 +2,28 @@
 
 Method
 ------
-1. Closed-form parts (see :mod:`._spectral`) are transformed analytically:
-   a₀/ξ → a₀/r (Boussinesq), c₁/(ξ² + κ²)^{3/2} → c₁ e^{−κr}/κ, and the Rayleigh pole term
-   2ξ_R A (1/(ξ² − ξ_R²) − 1/(ξ² + β²)) → 2ξ_R A (K₀(iξ_R r) − K₀(βr)),
-   K₀(iz) = −(iπ/2) H₀⁽²⁾(z) (outgoing for exp(+iωt)).
-2. The remainder (smooth where the pole was subtracted, decaying like ξ⁻⁵) is integrated by the
+1. The closed-form parts of H_zz (:mod:`._spectral`) are transformed analytically (static part
+   → Boussinesq-like a₀ e^{−κr}/r, expansion terms → exponentials, Rayleigh pole of a
+   half-space → −(iπ/2) H₀⁽²⁾(ξ_R r), outgoing for exp(+iωt); see :func:`analytic_parts`).
+2. The remainder (smooth where the pole was subtracted, decaying like ξ⁻⁷) is integrated by the
    trapezoidal rule in a mapped variable t, on one wavenumber grid shared by all frequencies:
-   t(ξ) = asinh(ξ/ξ_c)/ε + ξ/Δ, nodes at t = 0, 1, 2, …, weights dξ/dt. The step is thus
-   ε·ξ (relative) at small ξ, where the poles and branch points of low frequencies lie, and at
-   most Δ = 2π/(n_J r_max) (n_J nodes per period of J₀ at the largest distance) at large ξ.
-   The integrand is analytic in a strip about the real axis whose width is set by the damping
-   (poles and branch points lie about D·ξ below the axis), so the trapezoidal rule converges
-   like exp(−2πD/ε): with ε = D/3 the quadrature error is below 1e-8 (undamped branch points
-   of a half-space converge algebraically, like ε^1.5). The remainder is cut off above
-   ξ_max(ω) = M·ω/v_S,min (M = 12), which leaves a relative error below about 1e-4.
+   t(ξ) = asinh(ξ/ξ_c)/ε + ξ/Δ, nodes at t = 0, 1, 2, …, weights dξ/dt, ξ_c a quarter of the
+   smallest wavenumber ω_min/v_P,max. The step is thus ε·ξ (relative) at small ξ, where the
+   poles and branch points of low frequencies lie, and at most Δ = 2π/(n_J r_max) (n_J = 4
+   nodes per period of J₀ at the largest distance) at large ξ. The integrand is analytic in a
+   strip about the real axis whose width is set by the damping (poles and branch points lie
+   about D·ξ below the axis), so the trapezoidal rule converges like exp(−2πD/ε); ε = D/3 (at
+   most 1 %; for a half-space, whose pole is subtracted, D is taken as at least 0.0075) gives
+   a quadrature error below 1e-8. Undamped branch points of a half-space converge
+   algebraically (about ε^1.5; D = 0 reaches 1e-4). The remainder is tapered off smoothly
+   (C^∞ window) between ½ and 1 of ξ_max(ω) = max(12 ω/v_S,min, 20/h_top).
 3. With one grid, the integral for all distances and frequencies is one product
    J₀(r ξᵀ) · (weights · ξ · remainder): no loop over (r, f) pairs.
 
-The accuracy reached with the default settings (tests/test_soil.py, benchmarks/bench_soil.py):
-relative change below 1e-5 when every step is halved and the cut-off doubled, for half-spaces
-and for the layered site-W soil at 3–50 m and 1–250 Hz.
+Accuracy reached with the default settings (tests/test_soil.py, benchmarks/bench_soil.py):
+relative change below 1e-5 (median 1e-9) when every step is halved and the cut-off doubled,
+for the half-space and the layered site-W soil at 3–50 m and 1–250 Hz; the layered route and
+the half-space route (pole subtracted) agree to 1e-5 on a layered soil made of the half-space.
 """
 
 from __future__ import annotations

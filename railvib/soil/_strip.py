@@ -1,4 +1,4 @@
-"""Strip-load compliance H_SS(ξ_y, ω) of a track of width b and its Winkler fit (paper A2, A3).
+"""Strip-load compliance H_SS(ξ_y, ω) of a track of width b (paper A2, A3).
 
     H_SS(ξ_y, ω) = (1/2π) ∫_{−∞}^{∞} H_zz(sqrt(ξ_x² + ξ_y²), ω) p²(ξ_x) dξ_x,
     p(ξ_x) = sin(ξ_x b/2) / (ξ_x b/2).
@@ -7,21 +7,29 @@ Method
 ------
 1. The closed-form parts of H_zz (:mod:`._spectral`) are integrated exactly with the kernels of
    :mod:`._kernels` (static strip S(η), the regularised expansion terms, the Rayleigh pole).
-2. The remainder is integrated in ξ = sqrt(ξ_x² + ξ_y²) (Abel form),
+2. The remainder ΔH is integrated in ξ = sqrt(ξ_x² + ξ_y²) (Abel form),
    (1/π) ∫_{ξ_y}^∞ ΔH(ξ) p²(sqrt(ξ² − ξ_y²)) ξ dξ / sqrt(ξ² − ξ_y²), by product integration:
    ΔH is interpolated by local cubic Lagrange polynomials between nodes ξ_n shared by all
-   frequencies, and each interval is integrated exactly in u = sqrt(ξ² − ξ_y²) by Gauss–Legendre
+   frequencies, and each interval is integrated in u = sqrt(ξ² − ξ_y²) by 3 Gauss–Legendre
    points (the inverse square root disappears, p²(u) is smooth). This gives a matrix W(ξ_y, ξ_n)
    independent of frequency: H_SS for all table wavenumbers and frequencies is one product
-   W · ΔH(ξ_n, ω). The nodes are geometric with relative step D/8 (at most 1 %) where poles
-   can lie (0.5 ω_min/v_P,max … 1.5 ω_max/v_S,min) and 4 % elsewhere; the remainder is tapered
-   off between ½ and 1 of max(12 ω/v_S,min, 20/h_top). Error of the quadrature: below 1e-4
-   (relative change when all steps are halved, tests/test_soil_strip.py).
-3. The remainder part is tabulated on a geometric ξ_y grid (relative step D/8 in the pole band,
-   4 % elsewhere) and interpolated to the requested wavenumbers by cubic Lagrange polynomials in
-   ln ξ_y; the closed-form parts are evaluated exactly at every requested point. Interpolation
-   error: below 1e-3 relative to |H_SS| (tested against direct evaluation at the requested
-   points, for the half-space and the layered site-W soil, 1–300 Hz).
+   W · ΔH(ξ_n, ω). The nodes are geometric with relative step D/6 (at most 1 %) in the band
+   where poles and branch points can lie (0.5 ω_lo/v_P,max … 1.5 ω_hi/v_S,min), 1 % above it
+   (where the remainder is tapered off, between ½ and 1 of max(12 ω/v_S,min, 20/h_top)) and
+   4 % below it. The band is built for a canonical frequency range (1–300 Hz, or whole decades
+   beyond), not for the frequencies of a call, so W is computed once per soil, width and
+   wavenumber range and then reused from :data:`transfer_cache` (the track model asks for a
+   few frequencies at a time). Quadrature error: about 1e-7 against independent adaptive
+   quadrature of H_zz, below 1e-4 as the change when all steps are halved
+   (tests/test_soil_strip.py).
+3. When more wavenumbers are asked for than a table has points, the remainder plus the smooth
+   closed-form parts are tabulated on a geometric ξ_y grid covering the requested range
+   (widened to whole decades): relative step D/6 in the pole band (a layered soil's modes make
+   peaks of width ≈ D ξ there), D/2 for a half-space (its sharp Rayleigh-pole part is not
+   tabulated but evaluated exactly at every requested point), 4 % elsewhere; the table is
+   interpolated by cubic Lagrange polynomials in ln ξ_y. Interpolation error against direct
+   evaluation at the requested points: below 3e-4 (median 1e-8) for the half-space and the
+   layered site-W soil at 1–300 Hz, 1e-3…100 rad/m (tests, benchmark).
 """
 
 from __future__ import annotations
