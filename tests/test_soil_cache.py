@@ -5,7 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railvib.soil import HalfSpace, Layer, LayeredSoil, TransferCache, transfer_cache
+from railvib.soil import (
+    DEFAULT_QUADRATURE,
+    HalfSpace,
+    Layer,
+    LayeredSoil,
+    Quadrature,
+    TransferCache,
+    transfer_cache,
+)
 from railvib.soil._cache import cache_key
 
 
@@ -31,9 +39,7 @@ def test_save_and_load_round_trip(tmp_path):
     path = transfer_cache.save(tmp_path / "soil.npz")
     fresh = TransferCache()
     assert fresh.load(path) == len(transfer_cache)
-    key = cache_key(
-        "point_load", soil, __import__("railvib.soil", fromlist=["x"]).DEFAULT_QUADRATURE, r, f
-    )
+    key = cache_key("point_load", soil, DEFAULT_QUADRATURE, r, f)
     assert key in fresh
     transfer_cache.clear()
     transfer_cache.load(path)
@@ -112,3 +118,15 @@ def test_no_nan_or_inf_anywhere(soil):
     assert np.all(np.isfinite(soil.strip_compliance(grid_xi[keep], grid_f[keep], 2.5)))
     transfer = soil.point_load_transfer(np.array([0.01, 3.0, 80.0])[:, None], [0.5, 50.0, 250.0])
     assert np.all(np.isfinite(transfer)) and np.all(transfer != 0.0)
+
+
+def test_quadrature_settings_are_validated():
+    with pytest.raises(ValueError, match="points_per_width must lie in"):
+        Quadrature(points_per_width=0.0)
+    with pytest.raises(ValueError, match="gauss_points must be an integer in \\[1, 16\\]"):
+        Quadrature(gauss_points=0)
+    with pytest.raises(ValueError, match="factor must lie in"):
+        Quadrature().refined(-1.0)
+    finer = Quadrature().refined(2.0)
+    assert finer.points_per_period == 2.0 * Quadrature().points_per_period
+    assert finer.truncation == 2.0 * Quadrature().truncation

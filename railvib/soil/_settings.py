@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 
-from .._validate import check_positive, check_range
+from .._validate import check_int, check_positive, check_range
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -59,10 +59,7 @@ class Quadrature:
                 continue
             check_positive(item.name, getattr(self, item.name))
         check_range("max_relative_step", self.max_relative_step, 0.0, 0.1, low_open=True)
-        if not isinstance(self.gauss_points, int) or not 1 <= self.gauss_points <= 16:
-            raise ValueError(
-                f"gauss_points must be an integer in [1, 16], got {self.gauss_points!r}"
-            )
+        check_int("gauss_points", self.gauss_points, 1, 16)
 
     def refined(self, factor: float = 2.0) -> Quadrature:
         """All steps divided by ``factor`` and the cut-off multiplied by it."""
