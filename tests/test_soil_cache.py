@@ -130,3 +130,13 @@ def test_quadrature_settings_are_validated():
     finer = Quadrature().refined(2.0)
     assert finer.points_per_period == 2.0 * Quadrature().points_per_period
     assert finer.truncation == 2.0 * Quadrature().truncation
+
+
+def test_results_are_writable_copies():
+    soil = HalfSpace(shear_wave_velocity=230.0)
+    first = soil.strip_compliance(np.array([0.5, 1.0]), 10.0, 2.5)
+    first[:] = 0.0
+    assert np.all(soil.strip_compliance(np.array([0.5, 1.0]), 10.0, 2.5) != 0.0)
+    transfer = soil.point_load_transfer(np.array([3.0, 4.0]), 10.0)
+    transfer[:] = 0.0
+    assert np.all(soil.point_load_transfer(np.array([3.0, 4.0]), 10.0) != 0.0)

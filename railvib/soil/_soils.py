@@ -286,9 +286,10 @@ class _SoilMethods:
         f_unique, f_index = _unique(f)
         f_index = np.broadcast_to(f_index, shape)
         key = cache_key("strip", self, settings, width, xi, f, shape)
-        return transfer_cache.get_or_compute(
+        cached = transfer_cache.get_or_compute(
             key, lambda: self._strip(xi_b, f_index, f_unique, width, settings)
         )
+        return cached.copy()  # the cached array is shared and read-only
 
     def _strip(self, xi, f_index, f_unique, width, settings) -> np.ndarray:
         model = self._spectral_model(2.0 * np.pi * f_unique)
