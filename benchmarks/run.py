@@ -3,8 +3,9 @@
     python benchmarks/run.py            # full run (a few minutes)
     python benchmarks/run.py --quick    # fewer repetitions and smaller sweeps (< 1 minute)
 
-Every case runs in this process: "cold" cases empty railvib's in-memory caches first
-(railvib._memo.clear_caches), "warm" cases repeat a call whose transfer functions are cached.
+Every case runs in this process: "cold" cases empty railvib's in-memory caches first (the soil's
+``railvib.soil.transfer_cache`` and the derived quantities of ``railvib._memo``), "warm" cases
+repeat a call whose transfer functions are cached.
 Times are medians over repetitions; peak memory is the tracemalloc peak of the case (numpy
 reports its buffers to tracemalloc). The FMU cases run the FMU benchmark (benchmarks/bench_fmu.py)
 in fresh processes and are skipped with --no-fmu. Targets (issue 7, this 2-core machine): warm
@@ -31,11 +32,18 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import railvib  # noqa: E402
-from railvib._memo import clear_caches  # noqa: E402
+from railvib._memo import clear_caches as clear_derived  # noqa: E402
+from railvib.soil import transfer_cache  # noqa: E402
 from railvib.models import load_scenario  # noqa: E402
 from railvib.passage import BandGrid  # noqa: E402
 
 ROWS: list[tuple[str, str, str, str]] = []
+
+
+def clear_caches() -> None:
+    """Forget every cached result: soil transfer functions and derived track/pulse quantities."""
+    transfer_cache.clear()
+    clear_derived()
 
 
 def measure(function: Callable[[], object], *, repeats: int, cold: bool) -> tuple[float, float]:

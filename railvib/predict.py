@@ -30,9 +30,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import interpolate
 
 from ._validate import as_real_array, check_int, check_positive, check_range
-from .interaction import vehicle_track_transfer
 from .irregularity import IrregularitySpectra
 from .passage import BandGrid, train_band_integrals
 from .pulses import (
@@ -45,7 +45,13 @@ from .pulses import (
     scattered_realisations,
 )
 from .track import Track
-from .track_response import stiffness_variation_filter, support_filter, track_force_transfer
+from .track_response import (
+    static_track_stiffness,
+    stiffness_variation_filter,
+    support_filter,
+    track_compliance,
+    track_force_transfer,
+)
 from .vehicle import Vehicle
 
 Progress = Callable[[float, str], None]
@@ -414,8 +420,7 @@ def _monte_carlo_energies(
 def _dynamic_loads(track, soil, vehicle, irregularities, points, transfer, grid, speed, support):
     """Dynamic axle loads per band (N) and the energy they leave at the receivers."""
     f = grid.frequencies
-    h_v = vehicle_track_transfer(vehicle, track, soil, f, support=support)
-    h_v_eff = vehicle_track_transfer(vehicle, track, soil, f, effective=True, support=support)
+    h_v, h_v_eff = _vehicle_track_transfers(vehicle, track, soil, grid, support)
     h_st = support_filter(track, soil, f, speed, support=support)
     # formula 15 perturbs a local support: on a continuous soil, its Winkler fit (see
     # railvib.stiffness_variation_filter)
@@ -439,3 +444,31 @@ def _dynamic_loads(track, soil, vehicle, irregularities, points, transfer, grid,
         energy += amplitude**2 * train_band_integrals(grid, response, vehicle, speed) / grid.widths
     total_load = np.sqrt(sum(c**2 for c in components.values()))
     return total_load, components, energy
+
+
+#: sub-intervals per band of the grid on which K_T is computed and then interpolated
+TRACK_POINTS_PER_BAND = 8
+
+
+def _vehicle_track_transfers(vehicle, track, soil, grid, support):
+    """H_V and H_V* on ``grid``, with K_T computed on a coarser band grid.
+
+    K_T(ω) is smooth in frequency (the track–soil system is damped by radiation), and its
+    wavenumber integral is the costliest part of a cold prediction on a continuous soil: it is
+    computed at 8 points per band and interpolated by a cubic spline in log f (relative error
+    2e-4 for the track with 10 MN/m sleeper pads on the site-W soil, tests/test_predict.py).
+    """
+    f = grid.frequencies
+    if grid.points_per_band > TRACK_POINTS_PER_BAND:
+        coarse = BandGrid(
+            points_per_band=TRACK_POINTS_PER_BAND, f_min=grid.f_min, f_max=grid.f_max
+        ).frequencies
+        values = track_compliance(track, soil, coarse, support=support)
+        compliance = interpolate.CubicSpline(np.log(coarse), values)(np.log(f))
+    else:
+        compliance = track_compliance(track, soil, f, support=support)
+    k_track = 1.0 / compliance
+    k_vehicle = vehicle.dynamic_stiffness(f)
+    static = static_track_stiffness(track, soil, support=support)
+    denominator = k_vehicle + k_track
+    return k_vehicle * k_track / denominator, k_vehicle * static / denominator

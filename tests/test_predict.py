@@ -263,3 +263,18 @@ def test_bad_arguments_are_refused(kwargs, match, soil):
     arguments.update(kwargs)
     with pytest.raises(ValueError, match=match):
         railvib.predict(**arguments)
+
+
+def test_interpolated_track_stiffness_matches_the_direct_one(site_w):
+    """predict computes K_T at 8 points per band and interpolates: check the H_V it uses."""
+    from railvib.predict import _vehicle_track_transfers
+
+    grid = BandGrid(points_per_band=16)
+    track = railvib.ballast_track(sleeper_pad_stiffness=10e6)
+    vehicle = railvib.Vehicle()
+    h_v, h_v_eff = _vehicle_track_transfers(vehicle, track, site_w, grid, "continuous")
+    f = grid.frequencies
+    direct = railvib.vehicle_track_transfer(vehicle, track, site_w, f)
+    direct_eff = railvib.vehicle_track_transfer(vehicle, track, site_w, f, effective=True)
+    np.testing.assert_allclose(h_v, direct, rtol=1e-3)
+    np.testing.assert_allclose(h_v_eff, direct_eff, rtol=1e-3)
