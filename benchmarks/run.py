@@ -33,9 +33,9 @@ sys.path.insert(0, str(ROOT))
 
 import railvib  # noqa: E402
 from railvib._memo import clear_caches as clear_derived  # noqa: E402
-from railvib.soil import transfer_cache  # noqa: E402
 from railvib.models import load_scenario  # noqa: E402
 from railvib.passage import BandGrid  # noqa: E402
+from railvib.soil import transfer_cache  # noqa: E402
 
 ROWS: list[tuple[str, str, str, str]] = []
 
