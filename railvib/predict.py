@@ -37,6 +37,7 @@ from .irregularity import IrregularitySpectra
 from .passage import BandGrid, train_band_integrals
 from .pulses import (
     ExcitationPoints,
+    FilterTable,
     filter_statistics,
     moving_load_transfer,
     paper_filter,
@@ -392,7 +393,8 @@ def _monte_carlo_energies(
     quasi_energy = 2.0 * train_band_integrals(grid, np.abs(v_quasi) ** 2, vehicle, speed)
     scattered_energy = np.zeros_like(quasi_energy)
     static_energy = np.zeros_like(quasi_energy)
-    batch = 10
+    table = FilterTable.build(filter_function, f, scatter)
+    batch = 25
     for start in range(0, realisations, batch):
         count = min(batch, realisations - start)
         v_scattered = scattered_realisations(
@@ -406,6 +408,7 @@ def _monte_carlo_energies(
             rng=rng,
             axle_load=vehicle.axle_load,
             speed=speed,
+            table=table,
         )
         total = np.abs(v_quasi[None] + v_scattered) ** 2
         static_energy += np.sum(2.0 * train_band_integrals(grid, total, vehicle, speed), axis=0)

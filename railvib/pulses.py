@@ -251,6 +251,42 @@ def scattered_energy_density(
     return (axle_load * dt) ** 2 * variance * omega**2 * summed
 
 
+@dataclass(frozen=True)
+class FilterTable:
+    """H_F tabulated over the random variable rand in [−1, 1] of formula 24, for interpolation.
+
+    Attributes
+    ----------
+    rand : ndarray
+        Uniform nodes in [−1, 1], shape (n,).
+    values : ndarray
+        H_F(f; 1 + q·rand) at the nodes, shape (n, n_f).
+    """
+
+    rand: np.ndarray
+    values: np.ndarray
+
+    @classmethod
+    def build(
+        cls, filter_function: FilterFunction, f: np.ndarray, scatter: float, *, nodes: int = 257
+    ) -> FilterTable:
+        """Tabulate ``filter_function`` at ``nodes`` uniform values of rand.
+
+        H_F is smooth in the stiffness; linear interpolation between 257 nodes (step 1/128)
+        has a relative error of about 1e-5 for q = 0.5 (tests/test_pulses.py).
+        """
+        rand = np.linspace(-1.0, 1.0, check_int("nodes", nodes, 2, 100_000))
+        return cls(rand=rand, values=filter_function(f[None, :], 1.0 + scatter * rand[:, None]))
+
+    def interpolate(self, rand: np.ndarray, part: slice) -> np.ndarray:
+        """H_F at the given values of rand for the frequency columns ``part``: (f, *rand.shape)."""
+        position = (rand + 1.0) / (self.rand[1] - self.rand[0])
+        index = np.clip(np.floor(position).astype(int), 0, self.rand.size - 2)
+        weight = position - index
+        values = self.values[:, part].T
+        return values[:, index] * (1.0 - weight) + values[:, index + 1] * weight
+
+
 def scattered_realisations(
     transfer: np.ndarray,
     filter_function: FilterFunction,
@@ -263,23 +299,29 @@ def scattered_realisations(
     rng: np.random.Generator,
     axle_load: float,
     speed: float,
+    table: FilterTable | None = None,
 ) -> np.ndarray:
     """Velocity spectra of the scattered pulses for random supports, m/s·s, (n_r, n_x, n_f).
 
     For each realisation r, rand_rj ~ U(−1, 1) per point, and
     V_r(x, ω) = iω F_0 dt Σ_j h_j H_S(x, y_j, ω) e^{−iωt_j} (H_F(ω; 1 + q rand_rj) − μ(ω)):
-    one batched matrix product over points for all realisations, frequency by frequency.
+    per frequency one matrix product (realisations × points) @ (points × distances), batched
+    over frequencies. H_F at the random supports is interpolated from a :class:`FilterTable`
+    (built here unless given).
     """
     y = points.positions
     rand = rng.uniform(-1.0, 1.0, size=(realisations, y.size))
+    if table is None:
+        table = FilterTable.build(filter_function, f, scatter)
     omega = 2.0 * np.pi * f
-    delay = np.exp(-1j * omega[None, :] * (y[:, None] / speed))
-    coefficients = transfer * (points.window[:, None] * delay)[None, :, :]
-    scale = 1.0 + scatter * rand
-    result = np.empty((realisations, transfer.shape[0], f.size), dtype=complex)
-    for start in range(0, f.size, 16):
-        part = slice(start, start + 16)
-        deviation = filter_function(f[None, None, part], scale[:, :, None]) - mean[part]
-        result[:, :, part] = np.einsum("xjf,rjf->rxf", coefficients[:, :, part], deviation)
+    delay = np.exp(-1j * omega[:, None] * (y[None, :] / speed))
+    # (f, points, distances)
+    coefficients = np.transpose(transfer, (2, 1, 0)) * (points.window[None, :] * delay)[:, :, None]
+    result = np.empty((f.size, realisations, transfer.shape[0]), dtype=complex)
+    chunk = max(1, 2_000_000 // max(1, realisations * y.size))
+    for start in range(0, f.size, chunk):
+        part = slice(start, start + chunk)
+        deviation = table.interpolate(rand, part) - mean[part, None, None]
+        result[part] = deviation @ coefficients[part]
     dt = points.spacing / speed
-    return 1j * omega * axle_load * dt * result
+    return np.transpose(1j * omega[:, None, None] * axle_load * dt * result, (1, 2, 0))

@@ -105,3 +105,15 @@ def test_realisations_are_reproducible_for_a_seed():
 
     np.testing.assert_array_equal(run(1), run(1))
     assert not np.allclose(run(1), run(2))
+
+
+def test_filter_table_interpolates_the_filter():
+    from railvib.pulses import FilterTable
+
+    h = paper_filter(SPEED)
+    f = np.geomspace(1.0, 250.0, 80)
+    table = FilterTable.build(h, f, 0.5)
+    rand = np.random.default_rng(2).uniform(-1, 1, size=(7, 11))
+    interpolated = table.interpolate(rand, slice(None))
+    exact = h(f[:, None, None], 1.0 + 0.5 * rand[None, :, :])
+    assert np.max(np.abs(interpolated - exact)) < 2e-5
