@@ -461,11 +461,12 @@ def _fig5(run: _Run) -> Figure:
         k = label.split("= ")[1].split(" ")[0]
         h_st = np.abs(support_filter(track, sc.soil, f, speed, support=support))
         curves_a.append(Curve(label, f"H_sT_kP{k}MN_per_m_1", h_st, marker))
-        h_kt = np.abs(stiffness_transfer(sc.vehicle, track, sc.soil, f, speed, support=support))
+        # H_kT on the Winkler fit, as railvib.predict uses it (formula 15: a local support)
+        h_kt = np.abs(stiffness_transfer(sc.vehicle, track, sc.soil, f, speed))
         curves_b.append(Curve(label, f"H_kT_kP{k}MN_per_m_m", h_kt, marker))
         report(1.0, "done")
     h_st = np.abs(support_filter(sc.track, sc.soil, f, speed, support=support))
-    h_kt = np.abs(stiffness_transfer(sc.vehicle, sc.track, sc.soil, f, speed, support=support))
+    h_kt = np.abs(stiffness_transfer(sc.vehicle, sc.track, sc.soil, f, speed))
     curves_a.append(
         Curve("no pads (reference)", "H_sT_no_pads_1", h_st, None, dict(_REFERENCE_STYLE))
     )
@@ -565,7 +566,7 @@ def _effective_irregularity(run: _Run, speed: float) -> dict[str, np.ndarray]:
     bands = sc.irregularities.bands(grid.centres, speed)
     h_st = support_filter(sc.track, sc.soil, f, speed, support=support)
     h_kt = sc.vehicle.axle_load * stiffness_variation_filter(
-        sc.track, sc.soil, f, speed, support=support
+        sc.track, sc.soil, f, speed, support="winkler"
     )
     parts = {
         "support": bands.support * _band_rms(grid, h_st),
