@@ -107,10 +107,11 @@ def soil_cases(repeats: int) -> None:
     r = np.array([3.0, 5.0, 10.0, 20.0, 30.0, 50.0])[:, None]
     f = np.linspace(1.0, 250.0, 500)[None, :]
     seconds, peak = measure(lambda: soil.point_load_transfer(r, f), repeats=repeats, cold=True)
-    accuracy = ""
-    refine = getattr(soil, "point_load_transfer_error", None)
-    if callable(refine):
-        accuracy = f"quadrature error estimate {refine(r, f):.1e}"
+    from railvib.soil import DEFAULT_QUADRATURE
+
+    fine = soil.point_load_transfer(r, f, quadrature=DEFAULT_QUADRATURE.refined(2))
+    error = np.max(np.abs(soil.point_load_transfer(r, f) / fine - 1))
+    accuracy = f"H_S vs 2x refined: {error:.1e}"
     row("layered soil (site W) H_S, 6 distances x 500 f", seconds, peak, accuracy)
 
 
@@ -134,7 +135,8 @@ def predict_cases(repeats: int) -> None:
         row(f"predict site W, 5 distances, {method}, cold", seconds, peak)
         run(method)
         seconds, peak = measure(lambda m=method: run(m), repeats=repeats, cold=False)
-        row(f"predict site W, 5 distances, {method} (100 real.), warm", seconds, peak)
+        label = "monte-carlo (100 realisations)" if method == "monte-carlo" else method
+        row(f"predict site W, 5 distances, {label}, warm", seconds, peak)
 
 
 def scaling_cases(quick: bool) -> None:
@@ -142,7 +144,8 @@ def scaling_cases(quick: bool) -> None:
     speed = 160 / 3.6
 
     def fit(xs, ts):
-        return np.polyfit(np.log(xs), np.log(ts), 1)[0]
+        """Exponent p of t ∝ n^p between the two largest sizes (fixed costs matter less there)."""
+        return np.log(ts[-1] / ts[-2]) / np.log(xs[-1] / xs[-2])
 
     counts = (10, 100, 300) if quick else (10, 100, 300, 1000)
     times = []
@@ -158,28 +161,33 @@ def scaling_cases(quick: bool) -> None:
             cold=False,
         )
         times.append(t)
-    row(f"scaling: realisations {counts}", times[-1], 0.0, f"exponent {fit(counts, times):.2f}")
+    row(
+        f"scaling: realisations {counts}, warm",
+        times[-1],
+        0.0,
+        f"exponent {fit(counts, times):.2f}",
+    )
 
     lengths = (30.0, 100.0, 300.0) if quick else (30.0, 100.0, 300.0, 600.0)
     points, times = [], []
     for length in lengths:
         p = railvib.ExcitationPoints(length=length)
         points.append(p.count)
-        t, _ = measure(
-            lambda p=p: railvib.predict(
+
+        def run(p=p):
+            return railvib.predict(
                 scenario=scenario,
                 speed=speed,
                 distance=5.0,
                 points=p,
                 method="monte-carlo",
                 realisations=50,
-            ),
-            repeats=1,
-            cold=True,
-        )
-        times.append(t)
+            )
+
+        run()  # soil tables for these points cached: time the superposition
+        times.append(measure(run, repeats=1, cold=False)[0])
     row(
-        f"scaling: excitation points {tuple(points)} (cold)",
+        f"scaling: excitation points {tuple(points)}, 50 real., warm",
         times[-1],
         0.0,
         f"exponent {fit(points, times):.2f}",
@@ -190,14 +198,21 @@ def scaling_cases(quick: bool) -> None:
     for m in per_band:
         grid = BandGrid(points_per_band=m)
         sizes.append(grid.frequencies.size)
-        t, _ = measure(
-            lambda g=grid: railvib.predict(scenario=scenario, speed=speed, distance=5.0, grid=g),
-            repeats=1,
-            cold=True,
-        )
-        times.append(t)
+
+        def run(grid=grid):
+            return railvib.predict(
+                scenario=scenario,
+                speed=speed,
+                distance=5.0,
+                grid=grid,
+                method="monte-carlo",
+                realisations=50,
+            )
+
+        run()
+        times.append(measure(run, repeats=1, cold=False)[0])
     row(
-        f"scaling: frequencies {tuple(sizes)} (cold)",
+        f"scaling: frequencies {tuple(sizes)}, 50 real., warm",
         times[-1],
         0.0,
         f"exponent {fit(sizes, times):.2f}",
