@@ -23,8 +23,6 @@ import numpy as np
 
 #: Allowed range of the support stiffness scatter q (formula 24), 1.
 SCATTER_RANGE = (0.0, 0.95)
-#: Fraction of the slowest shear-wave velocity of the soil below which railvib models the train.
-SUBSONIC_FRACTION = 0.85
 _PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
 
 
@@ -184,19 +182,11 @@ def main(argv: list[str] | None = None) -> int:
 
 
 # --------------------------------------------------------------------------- predict
-def _slowest_shear_wave_velocity(soil: object) -> float | None:
-    layers = getattr(soil, "layers", ())
-    halfspace = getattr(soil, "halfspace", soil)
-    velocities = [layer.shear_wave_velocity for layer in layers]
-    if hasattr(halfspace, "shear_wave_velocity"):
-        velocities.append(halfspace.shear_wave_velocity)
-    return min(velocities) if velocities else None
-
-
 def _speed(args: argparse.Namespace, scenario) -> float:
     """The train speed in m/s, checked against (0, 0.85 v_S,min) in the user's unit."""
-    slowest = _slowest_shear_wave_velocity(scenario.soil)
-    limit = SUBSONIC_FRACTION * slowest if slowest is not None else math.inf
+    from .predict import SUBSONIC_FRACTION, speed_limit
+
+    limit = speed_limit(scenario.soil)
     if args.speed is not None:
         option, value, factor, unit = "--speed", args.speed, 1.0, "m/s"
     elif args.speed_kmh is not None:
@@ -207,7 +197,7 @@ def _speed(args: argparse.Namespace, scenario) -> float:
         bound = f"{limit / factor:.4g}" if math.isfinite(limit) else "inf"
         reason = (
             f" (below {SUBSONIC_FRACTION:g} of the slowest shear-wave velocity "
-            f"{slowest:g} m/s of the soil of scenario {scenario.name!r})"
+            f"{limit / SUBSONIC_FRACTION:g} m/s of the soil of scenario {scenario.name!r})"
             if math.isfinite(limit)
             else ""
         )

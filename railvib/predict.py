@@ -25,6 +25,7 @@ can be compared (README, "Modelling choices").
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -355,11 +356,22 @@ def _slowest_shear_wave_velocity(soil: object) -> float | None:
     return min(velocities) if velocities else None
 
 
+#: Fraction of the slowest shear-wave velocity of the soil below which railvib models a train.
+SUBSONIC_FRACTION = 0.85
+
+
+def speed_limit(soil: object) -> float:
+    """Highest train speed railvib models on ``soil``, m/s: 0.85 of its slowest v_S (inf if
+    the soil does not tell its velocities)."""
+    slowest = _slowest_shear_wave_velocity(soil)
+    return math.inf if slowest is None else SUBSONIC_FRACTION * slowest
+
+
 def _check_subsonic(speed: float, soil: object) -> None:
     slowest = _slowest_shear_wave_velocity(soil)
-    if slowest is not None and speed >= 0.85 * slowest:
+    if speed >= speed_limit(soil):
         raise ValueError(
-            f"speed must lie in (0, {0.85 * slowest:g}) m/s (0.85 of the slowest shear-wave "
+            f"speed must lie in (0, {speed_limit(soil):g}) m/s (0.85 of the slowest shear-wave "
             f"velocity {slowest:g} m/s: railvib models subsonic trains), got {speed!r}"
         )
 
