@@ -278,3 +278,20 @@ def test_interpolated_track_stiffness_matches_the_direct_one(site_w):
     direct_eff = railvib.vehicle_track_transfer(vehicle, track, site_w, f, effective=True)
     np.testing.assert_allclose(h_v, direct, rtol=1e-3)
     np.testing.assert_allclose(h_v_eff, direct_eff, rtol=1e-3)
+
+
+def test_point_spacing_is_physical_for_the_scattered_pulses_only(soil):
+    """The quasi-static part is the continuous moving-load integral: independent of the point
+    spacing. Each point has its own random support, so the scattered energy is proportional to
+    the spacing (σ² (F_0 dy/v)² Σ_j ... → σ² F_0² (dy/v²) ∫ ... dy): halving dy halves it, which
+    also checks that the point sum has converged to the integral."""
+    kwargs = dict(
+        speed=SPEED, stiffness_scatter=0.5, distance=5.0, soil=soil, track=railvib.ballast_track()
+    )
+    coarse = railvib.predict(points=railvib.ExcitationPoints(spacing=0.6), **kwargs)
+    fine = railvib.predict(points=railvib.ExcitationPoints(spacing=0.3), **kwargs)
+    np.testing.assert_allclose(fine.quasi_static, coarse.quasi_static, rtol=1e-12)
+    mid = slice(band(8.0), band(63.0) + 1)
+    np.testing.assert_allclose(
+        fine.scattered[mid] ** 2 / coarse.scattered[mid] ** 2, 0.5, rtol=0.03
+    )
