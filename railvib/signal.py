@@ -61,7 +61,7 @@ track is kept where it is not negligible). The passage window is
 
 the first axle t_m before entering the section, to the last axle having left it and its waves
 having travelled r_max = sqrt(x² + (L/2)²) at c = 0.9 times the slowest shear-wave velocity of
-the soil; the margin t_m = max(0.25 s, 20 m / v_T) holds the track filter's and the soil's
+the soil; the margin t_m = max(0.25 s, 50 m / v_T) holds the track filter's and the soil's
 ringing and the quasi-static tails. The single-axle window is [start, start + T_1] with
 T_1 = L/v_T + r_max/c + 2 t_m. Over the first and last t_m of the passage window the signal is
 faded in and out with a raised cosine (it carries only the quasi-static tails of axles more
@@ -103,7 +103,7 @@ __all__ = ["PassageSignal", "passage_signal"]
 
 #: Smallest margin t_m of the passage window, s, and the distance the train covers in it, m.
 MARGIN_TIME = 0.25
-MARGIN_DISTANCE = 20.0
+MARGIN_DISTANCE = 50.0
 #: Wave speed of the travel time r_max / c, as a fraction of the slowest shear-wave velocity.
 TRAVEL_SPEED_FRACTION = 0.9
 #: Shear-wave velocity assumed when the soil does not say (m/s): a soft soil, a long window.
@@ -113,7 +113,7 @@ CELL_SAMPLES = 16
 #: Zero-padding factor of the band analysis that the dynamic loads are matched on, and the
 #: fixed-point iterations of the match.
 ANALYSIS_PADDING = 8
-MATCH_ITERATIONS = 6
+MATCH_ITERATIONS = 12
 #: Largest sampling rate, Hz.
 MAX_SAMPLING_RATE = 100e3
 

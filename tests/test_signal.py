@@ -1,0 +1,218 @@
+"""Tests of railvib.signal: the passage as a time signal, against railvib.predict's bands.
+
+One case throughout (the standard scenario at 10 m, 160 km/h): its predictions are computed once
+per module, and the soil and track caches make every further seed cost about 0.2 s.
+
+Tolerances (what the synthesis reaches, with margin):
+
+- the quasi-static part (q = 0, deterministic) reproduces predict's bands to 3 % wherever it
+  carries at least 1e-3 of its largest band value (1–8 Hz here);
+- the static part of seed s reproduces ``predict(method="monte-carlo", realisations=1, seed=s)``,
+  the same support realisation, to 5 % in 1–20 Hz (above, predict's 16 points per band do not
+  resolve one realisation's spectrum);
+- the dynamic part of every realisation has predict's band values to 2 % from 5 Hz on and to
+  10 % in 1.6–4 Hz (it is matched band by band; the 1 and 1.25 Hz bands hold only two or three
+  lines of the single-axle window, and a line near an edge feeds two bands: within a factor 4;
+  the dynamic loads carry less than 5 % of the energy there);
+- the total, energy-averaged over 16 seeds, lies within 25 % (≈ 2 dB) of predict's expectation
+  in every band and within 4 standard errors of the seed average; v_rms within 2 %.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+import railvib
+from railvib.bands import band_values_from_signal
+from railvib.passage import BandGrid, train_band_integrals
+from railvib.signal import PassageSignal, dynamic_density, passage_signal
+
+SPEED = 160 / 3.6
+DISTANCE = 10.0
+SEEDS = range(16)
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return railvib.load_scenario("standard")
+
+
+@pytest.fixture(scope="module")
+def expected(scenario):
+    return railvib.predict(scenario=scenario, speed=SPEED, distance=DISTANCE)
+
+
+@pytest.fixture(scope="module")
+def signals(scenario):
+    return {
+        seed: passage_signal(scenario=scenario, speed=SPEED, distance=DISTANCE, seed=seed)
+        for seed in SEEDS
+    }
+
+
+def bands(signal: PassageSignal, values: np.ndarray | None = None) -> np.ndarray:
+    """Band values of a signal's velocity (or of ``values`` on its time axis), finely padded."""
+    values = signal.velocity if values is None else values
+    return band_values_from_signal(values, signal.sampling_rate, n_fft=8 * values.size)
+
+
+def test_dynamic_density_is_predicts(scenario, expected):
+    amplitudes, responses = dynamic_density(
+        scenario.track,
+        scenario.soil,
+        scenario.soil,
+        scenario.vehicle,
+        scenario.irregularities,
+        scenario.points,
+        DISTANCE,
+        BandGrid(),
+        SPEED,
+        "continuous",
+    )
+    grid = BandGrid()
+    integrals = train_band_integrals(grid, responses, scenario.vehicle, SPEED)
+    energy = np.sum(amplitudes**2 * integrals, axis=0) / grid.widths
+    np.testing.assert_allclose(np.sqrt(energy / 2.0), expected.dynamic, rtol=1e-10)
+
+
+def test_quasi_static_part_reproduces_predict(scenario):
+    regular = railvib.predict(
+        scenario=scenario, speed=SPEED, distance=DISTANCE, stiffness_scatter=0.0
+    )
+    signal = passage_signal(
+        scenario=scenario, speed=SPEED, distance=DISTANCE, stiffness_scatter=0.0, seed=3
+    )
+    values = bands(signal, signal.static)
+    live = regular.static > 1e-3 * regular.static.max()
+    assert live.sum() >= 8
+    np.testing.assert_allclose(values[live], regular.static[live], rtol=0.03)
+
+
+def test_static_part_is_predicts_realisation_of_the_same_seed(scenario, signals):
+    for seed in (3, 4):
+        realisation = railvib.predict(
+            scenario=scenario,
+            speed=SPEED,
+            distance=DISTANCE,
+            method="monte-carlo",
+            realisations=1,
+            seed=seed,
+        )
+        low = realisation.nominal_centres <= 20.0
+        values = bands(signals[seed], signals[seed].static)
+        np.testing.assert_allclose(values[low], realisation.static[low], rtol=0.05)
+
+
+def test_dynamic_part_has_predicts_bands(signals, expected):
+    centres = expected.nominal_centres
+    for signal in signals.values():
+        values = bands(signal, signal.dynamic)
+        ratio = values / expected.dynamic
+        np.testing.assert_allclose(ratio[centres >= 5.0], 1.0, atol=0.02)
+        np.testing.assert_allclose(ratio[(centres >= 1.6) & (centres < 5.0)], 1.0, atol=0.1)
+        assert np.all((ratio[centres < 1.6] > 0.25) & (ratio[centres < 1.6] < 4.0))
+
+
+def test_seed_average_reproduces_predict_expectation(signals, expected):
+    energies = np.array([bands(signal) ** 2 for signal in signals.values()])
+    mean = energies.mean(axis=0)
+    error = energies.std(axis=0, ddof=1) / np.sqrt(len(energies))
+    np.testing.assert_allclose(np.sqrt(mean), expected.total, rtol=0.25)
+    assert np.all(np.abs(mean - expected.total**2) < 4.0 * error + 1e-6 * expected.total**2)
+    rms = np.sqrt(energies.sum(axis=1).mean())
+    assert rms == pytest.approx(expected.v_rms, rel=0.02)
+
+
+def test_time_axis_and_passage_window(scenario, signals):
+    signal = signals[1]
+    half = 0.5 * scenario.points.length
+    margin = signal.settings["margin"]
+    assert margin == pytest.approx(max(0.25, 50.0 / SPEED))
+    assert signal.start == pytest.approx(-half / SPEED - margin)
+    assert signal.first_axle == 0.0
+    last = scenario.vehicle.axle_offsets[-1] / SPEED
+    assert signal.last_axle == pytest.approx(last)
+    travel = signal.settings["travel_time"]
+    assert signal.end >= last + half / SPEED + travel + margin - 1e-9
+    assert signal.end < last + half / SPEED + travel + margin + 0.1
+    assert signal.time[0] == signal.start and signal.time[-1] == pytest.approx(signal.end)
+    np.testing.assert_allclose(np.diff(signal.time), 1.0 / signal.sampling_rate)
+    np.testing.assert_array_equal(signal.velocity, signal.static + signal.dynamic)
+    for name in ("time", "velocity", "acceleration", "static", "dynamic"):
+        assert not getattr(signal, name).flags.writeable, name
+
+
+def test_zero_before_and_after_the_passage(scenario, signals):
+    signal = signals[1]
+    assert signal.velocity[0] == 0.0 and signal.velocity[-1] == 0.0
+    peak = np.abs(signal.velocity).max()
+    t = np.array([signal.start - 10.0, signal.start - 1e-9, signal.end + 1e-9, signal.end + 5.0])
+    v, a = signal.at(t)
+    np.testing.assert_array_equal(v, 0.0)
+    np.testing.assert_array_equal(a, 0.0)
+    # the fade only takes the edges: while the train is near, the signal is large
+    v_near, _ = signal.at(np.linspace(0.0, signal.last_axle, 200))
+    assert np.abs(v_near).max() > 0.5 * peak
+    longer = passage_signal(
+        scenario=scenario,
+        speed=SPEED,
+        distance=DISTANCE,
+        seed=1,
+        duration=signal.duration + 3.0,
+    )
+    n = signal.time.size
+    np.testing.assert_allclose(longer.velocity[:n], signal.velocity, rtol=0, atol=1e-12 * peak)
+    assert longer.end == signal.end
+    np.testing.assert_array_equal(longer.velocity[n:], 0.0)
+    assert longer.time[-1] == pytest.approx(signal.start + signal.duration + 3.0, abs=2e-3)
+
+
+def test_same_seed_same_signal(scenario, signals):
+    again = passage_signal(scenario=scenario, speed=SPEED, distance=DISTANCE, seed=1)
+    np.testing.assert_array_equal(again.velocity, signals[1].velocity)
+    np.testing.assert_array_equal(again.acceleration, signals[1].acceleration)
+    assert not np.allclose(signals[2].velocity, signals[1].velocity)
+    assert not np.allclose(signals[2].static, signals[1].static)
+
+
+def test_acceleration_is_the_derivative_of_the_velocity(scenario):
+    signal = passage_signal(
+        scenario=scenario, speed=SPEED, distance=DISTANCE, seed=5, sampling_rate=4096.0
+    )
+    integrated = integrate.cumulative_trapezoid(signal.acceleration, signal.time, initial=0.0)
+    peak = np.abs(signal.velocity).max()
+    assert np.abs(integrated - signal.velocity).max() < 0.02 * peak
+    assert np.abs(signal.acceleration).max() > 2 * np.pi * 20.0 * peak
+
+
+def test_interpolation_between_samples(signals):
+    signal = signals[1]
+    k = signal.time.size // 2
+    middle = 0.5 * (signal.time[k] + signal.time[k + 1])
+    v, a = signal.at([signal.time[k], middle])
+    assert v[0] == signal.velocity[k]
+    assert v[1] == pytest.approx(0.5 * (signal.velocity[k] + signal.velocity[k + 1]))
+    assert a[1] == pytest.approx(0.5 * (signal.acceleration[k] + signal.acceleration[k + 1]))
+
+
+@pytest.mark.parametrize(
+    ("changes", "fragment"),
+    [
+        ({"sampling_rate": 500.0}, "sampling_rate must lie in (563.677"),
+        ({"sampling_rate": float("nan")}, "sampling_rate"),
+        ({"distance": [3.0, 10.0]}, "distance must be one distance"),
+        ({"distance": -1.0}, "distance"),
+        ({"duration": 1.0}, "duration must be at least the passage window"),
+        ({"speed": 500.0}, "speed must lie in (0"),
+        ({"stiffness_scatter": 1.5}, "stiffness_scatter"),
+        ({"pulse_filter": "none"}, "pulse_filter"),
+        ({"support": "rigid"}, "support"),
+    ],
+)
+def test_arguments_are_checked(scenario, changes, fragment):
+    arguments = {"scenario": scenario, "speed": SPEED, "distance": DISTANCE, **changes}
+    with pytest.raises(ValueError) as error:
+        passage_signal(**arguments)
+    assert fragment in str(error.value)
