@@ -4,38 +4,49 @@ r"""The passage of a train as a time signal: vertical ground velocity at the rec
 realisation of the ground velocity v(t) at distance x from the track while the whole train
 passes, so that a system simulation (a building, a machine foundation) can be driven by it. Its
 one-third-octave analysis (:func:`railvib.bands.band_values_from_signal`) reproduces the band
-spectra of :func:`railvib.predict` (``tests/test_signal.py``: the deterministic quasi-static part
-to 1 %; scattered and dynamic parts, averaged over seeds, to the statistical tolerance given
-there).
+spectra of :func:`railvib.predict`; ``tests/test_signal.py`` states the tolerances (the
+quasi-static part to 3 %, the dynamic part of every realisation to 1 % from 1.6 Hz on, the
+seed average of the total within 25 % of predict's expectation in every band, v_rms to 2 %).
 
 Synthesis
 ---------
 The signal is built for one axle and then for the train:
 
 1. **Moving static loads** of one axle, one support realisation (seeded): the quasi-static part
-   ``iω F_0 μ(ω) Ĥ_S(x, ω/v_T, ω)/v_T`` (:func:`railvib.pulses.moving_load_transfer`) plus the
-   scattered axle pulses of ONE random support (:func:`railvib.pulses.scattered_realisations`
-   with ``realisations=1`` and ``numpy.random.default_rng(seed)``: the support that
-   ``predict(method="monte-carlo", realisations=1, seed=seed)`` uses), evaluated on the uniform
-   grid f_n = n / T_1 of the single-axle window T_1 (below).
+   ``iω F_0 μ(ω) Ĥ_S(x, ω/v_T, ω)/v_T`` (:func:`railvib.pulses.moving_load_transfer`) on the
+   lines f_n = n/T_1 of the single-axle window, plus the scattered axle pulses of ONE random
+   support (:func:`railvib.pulses.scattered_realisations` with ``realisations=1`` and
+   ``numpy.random.default_rng(seed)``: the support that ``predict(method="monte-carlo",
+   realisations=1, seed=seed)`` draws) on the lines of the shorter source window T_S inside it
+   (below; the point transfer functions H_S(x, y_j, f) are the costly part, one wavenumber
+   integral per line).
 2. **Dynamic loads** of one axle: a random-phase realisation of their spectrum. The energy
    density that :func:`railvib.predict` integrates against |X|² — per irregularity type, the
    band amplitude s_b² times |H H_T|² G on the band grid, linear between its nodes (the
-   band-smooth shape), divided by the bandwidth — sets the modulus of every grid line inside
-   the bands, the phases are uniform random from the same generator (after the support). The
-   random-phase noise of band b is then localised in time by the envelope of that band: the
-   axle at y = v_T t brings the energy h(y)² |ω H_S(x, y, ω_b)|² dt (the terms of predict's G),
-   delayed by the group delay of H_S, normalised to mean square 1 over the window. All axles
-   see the same irregularities (predict's assumption), so they share this realisation.
+   band-smooth shape), over the bandwidth (:func:`dynamic_density`) — averaged over each line's
+   cell sets the modulus of the lines inside the bands; the phases are uniform random from the
+   same generator (after the support). The noise of band b is localised in time by that band's
+   envelope: the axle at y = v_T t brings the energy h(y)² |ω H_S(x, y, ω)|² dt (the terms of
+   predict's G, summed over the band's lines), delayed by the group delay of H_S; the amplitude
+   sqrt(envelope) is smoothed to a bandwidth of 1/8 of the band (Gaussian) and normalised to
+   mean square 1. All axles see the same irregularities (predict's assumption), so they share
+   this realisation, delayed.
 3. **The train**: the single-axle signal v_1 (static + dynamic) is zero-padded to the whole
    passage and multiplied in the frequency domain by the exact complex axle-sequence spectrum
-   X(f) = Σ_k exp(−iω T_k) (T_k = offset_k / v_T), on the fine grid of the whole passage (its
-   lines v_T / 250 m wide are resolved: the grid step is 1 / duration): v(t) = Σ_k v_1(t − T_k)
-   exactly, with fractional delays.
+   X(f) = Σ_k exp(−iω T_k) (T_k = offset_k / v_T), on the fine grid of the whole passage (step
+   1 / passage window, so the train's lines, v_T / 250 m wide, are resolved):
+   v(t) = Σ_k v_1(t − T_k) exactly, with fractional delays.
+4. **Spectrum matching of the dynamic loads.** Localisation spreads each line over its
+   neighbours, and a band of the train spectrum holds only a few strong lines of |X|²: one
+   realisation's band energies scatter around predict's (by a factor 0.1–3). As in
+   spectrum-compatible ground-motion synthesis, the train's dynamic spectrum is multiplied by a
+   gain that is constant inside each band (smooth steps at the edges, :func:`_band_gain`),
+   iterated until the band analysis of the faded signal gives predict's dynamic band energies
+   (the gains are in ``settings["dynamic_band_gains"]``). The static part is not matched: it is
+   one support realisation, and its seed average converges to predict's expectation.
 
-The spectrum is confined to the bands' range: lines above the upper edge of the highest band
-(281.8 Hz) are zero; the static loads keep the lines below the lowest band (the quasi-static
-bump), the dynamic loads exist only inside the bands (predict defines them only there).
+The static loads keep their lines below the lowest band (the quasi-static bump); no line
+above the upper edge of the highest band (281.8 Hz) is synthesised.
 
 Normalisation
 -------------
@@ -47,26 +58,29 @@ at f_s holds the lines f_n = n/T; with V_n = V(f_n) the samples of the continuou
 i.e. v = IFFT · N·df with df = 1/T, the inverse of ``bands.fourier_transform`` (V = dt·rfft(v)).
 So Σ_b v_b² T_ref = ∫ v² dt (Parseval) and the band values of the signal are sqrt(E_b/T_ref)
 with the energies E_b = 2∫_band |V|² df of predict. The acceleration is the spectral derivative
-a = irfft(iω · rfft(v)) of the final (tapered) velocity, so a = dv/dt exactly for the sampled,
+a = irfft(iω · rfft(v)) of the final (faded) velocity, so a = dv/dt exactly for the sampled,
 band-limited signal.
 
 Time axis and passage window
 ----------------------------
 t = 0 is the moment the FIRST axle passes the receiver's cross-section (y = 0); axle k passes at
-T_k, the last at T_N = (first-to-last axle distance) / v_T. The model's sources act on the track
-section |y| ≤ L/2 (the excitation points, Hanning window; the quasi-static part of the infinite
-track is kept where it is not negligible). The passage window is
+T_k, the last at T_N = (first-to-last axle distance) / v_T. The model's scattered and dynamic
+sources act on the track section |y| ≤ L/2 (the excitation points, Hanning window); the
+quasi-static part comes from the infinite track. The passage window is
 
-    start = −L/(2 v_T) − t_m,     end = T_N + L/(2 v_T) + r_max / c + t_m,
+    start = −L/(2 v_T) − t_m,     end ≈ T_N + L/(2 v_T) + r_max / c + t_m
 
-the first axle t_m before entering the section, to the last axle having left it and its waves
-having travelled r_max = sqrt(x² + (L/2)²) at c = 0.9 times the slowest shear-wave velocity of
-the soil; the margin t_m = max(0.25 s, 50 m / v_T) holds the track filter's and the soil's
-ringing and the quasi-static tails. The single-axle window is [start, start + T_1] with
-T_1 = L/v_T + r_max/c + 2 t_m. Over the first and last t_m of the passage window the signal is
-faded in and out with a raised cosine (it carries only the quasi-static tails of axles more
-than L/2 + v_T t_m away there), so the velocity is continuous and EXACTLY zero before ``start``
-and after ``end``; with ``duration`` longer than the window, the samples after ``end`` are zero.
+(``end`` rounded up to whole samples): from the first axle t_m before entering the section to
+the last axle having left it and its waves having travelled r_max = sqrt(x² + (L/2)²) at
+c = 0.9 times the slowest shear-wave velocity of the soil. The margin t_m = max(0.25 s,
+50 m / v_T) holds the quasi-static tails. One axle's source window (scattered and dynamic
+loads) runs from −L/(2 v_T) − 0.25 s to L/(2 v_T) + r_max/c + 0.25 s (the filter's and the
+soil's ringing), its single-axle window (quasi-static) from ``start`` over L/v_T + r_max/c +
+2 t_m. Over the first and last t_m of the passage window the signal is faded in and out with a
+raised cosine (it carries only the quasi-static tails of axles more than L/2 + 50 m away
+there), so the velocity is continuous, and it is EXACTLY zero before ``start`` and after
+``end`` (and at both); with ``duration`` longer than the window the samples after ``end`` are
+zero.
 """
 
 from __future__ import annotations
@@ -101,8 +115,10 @@ from .vehicle import Vehicle
 
 __all__ = ["PassageSignal", "passage_signal"]
 
-#: Smallest margin t_m of the passage window, s, and the distance the train covers in it, m.
-MARGIN_TIME = 0.25
+#: Ringing time of the track filter and the soil after a source acts, s: the smallest margin
+#: t_m of the passage window, and the margin of the source window.
+RINGING_TIME = 0.25
+#: Distance the train covers in the margin t_m of the passage window, m (quasi-static tails).
 MARGIN_DISTANCE = 50.0
 #: Wave speed of the travel time r_max / c, as a fraction of the slowest shear-wave velocity.
 TRAVEL_SPEED_FRACTION = 0.9
@@ -110,6 +126,10 @@ TRAVEL_SPEED_FRACTION = 0.9
 FALLBACK_SHEAR_WAVE_VELOCITY = 100.0
 #: Sub-samples per grid line when the dynamic loads' density is averaged over the line's cell.
 CELL_SAMPLES = 16
+#: The modulation of a band's dynamic loads is smoothed to a bandwidth of (band width) / this.
+ENVELOPE_RESOLUTION = 8.0
+#: Half-width of the smooth step of the matching gain at a band edge, in bands.
+GAIN_TRANSITION = 0.1
 #: Zero-padding factor of the band analysis that the dynamic loads are matched on, and the
 #: fixed-point iterations of the match.
 ANALYSIS_PADDING = 8
@@ -264,10 +284,15 @@ def passage_signal(
     half = 0.5 * points.length
     r_max = float(np.hypot(x, half))
     travel = r_max / (TRAVEL_SPEED_FRACTION * slowest)
-    margin = max(MARGIN_TIME, MARGIN_DISTANCE / speed)
+    margin = max(RINGING_TIME, MARGIN_DISTANCE / speed)
     start = -half / speed - margin
     arrivals = vehicle.axle_offsets / speed
-    n_axle = fft.next_fast_len(int(np.ceil((2.0 * half / speed + travel + 2.0 * margin) * fs)))
+    n_source = fft.next_fast_len(
+        int(np.ceil((2.0 * half / speed + travel + 2 * RINGING_TIME) * fs))
+    )
+    offset = int(round((margin - RINGING_TIME) * fs))
+    n_axle = int(np.ceil((2.0 * half / speed + travel + 2.0 * margin) * fs))
+    n_axle = fft.next_fast_len(max(n_axle, offset + n_source))
     n_window = n_axle + int(np.ceil(arrivals[-1] * fs))
     end = start + (n_window - 1) / fs
     n_out = n_window
@@ -280,15 +305,33 @@ def passage_signal(
             )
         n_out = int(round(duration * fs))
 
+    # one axle: the quasi-static part on the single-axle window, the scattered pulses and the
+    # dynamic loads on the shorter source window inside it (they need H_S on every line)
     rng = np.random.default_rng(seed)
-    period = n_axle / fs
-    f = np.arange(1, n_axle // 2 + 1) / period
-    f = f[f <= f_top]
-    static_1 = _single_axle_static(
-        track, soil, track_soil, vehicle, points, x, f, speed, q, pulse_filter, support, rng
+    f_axle = _lines(n_axle, fs, f_top)
+    quasi_static, filter_function, mean = _quasi_static(
+        track, soil, track_soil, vehicle, x, f_axle, speed, q, pulse_filter, support
     )
-    phase = np.exp(2j * np.pi * f * start)
-    v_static_1 = _synthesise(static_1 * phase, n_axle, fs)
+    v_static_1 = _synthesise(quasi_static * np.exp(2j * np.pi * f_axle * start), n_axle, fs)
+    source_start = start + offset / fs
+    f_source = _lines(n_source, fs, f_top)
+    transfer = point_transfer_table(soil, np.array([x]), f_source, points)
+    if q > 0.0:
+        mean, _ = filter_statistics(filter_function, f_source, q)
+        scattered = scattered_realisations(
+            transfer,
+            filter_function,
+            mean,
+            f_source,
+            points,
+            scatter=q,
+            realisations=1,
+            rng=rng,
+            axle_load=vehicle.axle_load,
+            speed=speed,
+        )[0, 0]
+        shifted = scattered * np.exp(2j * np.pi * f_source * source_start)
+        v_static_1[offset : offset + n_source] += _synthesise(shifted, n_source, fs)
     amplitudes, responses = dynamic_density(
         track, soil, track_soil, vehicle, irregularities, points, x, grid, speed, support
     )
@@ -296,8 +339,19 @@ def passage_signal(
         np.sum(amplitudes**2 * train_band_integrals(grid, responses, vehicle, speed), axis=0)
         / grid.widths
     )
-    v_dynamic_1 = _single_axle_dynamic(
-        amplitudes, responses, soil, points, x, f, speed, grid, rng, n_axle, fs, start
+    v_dynamic_1 = np.zeros(n_axle)
+    v_dynamic_1[offset : offset + n_source] = _single_axle_dynamic(
+        amplitudes,
+        responses,
+        transfer[0],
+        points,
+        f_source,
+        speed,
+        grid,
+        rng,
+        n_source,
+        fs,
+        source_start,
     )
 
     # the train: v(t) = sum_k v_1(t - T_k), exact fractional delays on the fine grid
@@ -306,9 +360,9 @@ def passage_signal(
     sequence = np.exp(-2j * np.pi * f_fine[:, None] * arrivals[None, :]).sum(axis=1)
     parts = np.stack([v_static_1, v_dynamic_1])
     spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
-    spectra[1], gains = _match_bands(spectra[1], f_fine, grid, target, n_window, fs)
-    trains = np.fft.irfft(spectra, n=n_fft, axis=-1)
-    trains = trains[:, :n_window] * _fade(n_window, int(round(margin * fs)))
+    fade = _fade(n_window, int(round(margin * fs)))
+    spectra[1], gains = _match_bands(spectra[1], f_fine, grid, target, fade, fs)
+    trains = np.fft.irfft(spectra, n=n_fft, axis=-1)[:, :n_window] * fade
     static, dynamic = trains
     velocity = static + dynamic
     n_diff = fft.next_fast_len(n_window + 1)
@@ -348,9 +402,11 @@ def passage_signal(
             "axle_count": vehicle.axle_count,
             "margin": margin,
             "travel_time": travel,
-            "single_axle_window": period,
-            "single_axle_lines": int(f.size),
-            "line_spacing": 1.0 / period,
+            "single_axle_window": n_axle / fs,
+            "source_window": n_source / fs,
+            "source_start": source_start,
+            "source_lines": int(f_source.size),
+            "line_spacing": fs / n_source,
             "fine_line_spacing": fs / n_fft,
             "f_max": f_top,
             "points_per_band": grid.points_per_band,
@@ -377,32 +433,19 @@ def _fade(n: int, m: int) -> np.ndarray:
     return window
 
 
-def _single_axle_static(
-    track, soil, track_soil, vehicle, points, x, f, speed, q, pulse_filter, support, rng
-):
-    """V(f) of one axle's static load, one support realisation, m/s·s (t = 0 at y = 0)."""
+def _lines(n: int, fs: float, f_top: float) -> np.ndarray:
+    """Frequencies n'/T of a window of n samples at f_s, from 1/T up to ``f_top``, Hz."""
+    f = np.arange(1, n // 2 + 1) * (fs / n)
+    return f[f <= f_top]
+
+
+def _quasi_static(track, soil, track_soil, vehicle, x, f, speed, q, pulse_filter, support):
+    """V(f) of one axle's quasi-static response, m/s·s (t = 0 at y = 0), the filter and μ."""
     filter_function = _filter_function(pulse_filter, track, track_soil, speed, support)
     mean, _ = filter_statistics(filter_function, f, q)
     omega = 2.0 * np.pi * f
-    spectrum = 1j * omega * vehicle.axle_load * mean * moving_load_transfer(soil, [x], f, speed)[0]
-    if q > 0.0:
-        transfer = point_transfer_table(soil, np.array([x]), f, points)
-        spectrum = (
-            spectrum
-            + scattered_realisations(
-                transfer,
-                filter_function,
-                mean,
-                f,
-                points,
-                scatter=q,
-                realisations=1,
-                rng=rng,
-                axle_load=vehicle.axle_load,
-                speed=speed,
-            )[0, 0]
-        )
-    return spectrum
+    transfer = moving_load_transfer(soil, [x], f, speed)[0]
+    return 1j * omega * vehicle.axle_load * mean * transfer, filter_function, mean
 
 
 def dynamic_density(
@@ -438,36 +481,55 @@ def dynamic_density(
     return amplitudes, responses
 
 
-def _match_bands(spectrum, f, grid, target, n_window, fs):
-    """Scale the bands of ``spectrum`` (rfft lines at ``f``) to the band energies ``target``.
+def _band_gain(f: np.ndarray, grid: BandGrid, log_gains: np.ndarray) -> np.ndarray:
+    """A gain that is ``exp(log_gains[b])`` inside band b, with smooth steps at the edges.
+
+    In the band coordinate p = 10·log10(f / f_lo,0) (band b is p in [b, b + 1)), the log gain
+    steps from band to band by a raised cosine over |p − edge| < ``GAIN_TRANSITION``: a gain that
+    jumps at the edges would spread the signal in time like 1/t. Beyond the first and last band
+    the gain of that band holds.
+    """
+    lower, _ = grid.edges
+    p = 10.0 * np.log10(np.maximum(f, f[f > 0][0]) / lower[0])
+    edges = np.arange(1, log_gains.size)
+    z = np.clip((p[:, None] - edges[None, :] + GAIN_TRANSITION) / (2 * GAIN_TRANSITION), 0, 1)
+    steps = 0.5 - 0.5 * np.cos(np.pi * z)  # 0 below an edge, 1 above it
+    return np.exp(log_gains[0] + steps @ np.diff(log_gains))
+
+
+def _match_bands(spectrum, f, grid, target, fade, fs):
+    """Filter ``spectrum`` (rfft lines at ``f``) so that its band energies become ``target``.
 
     The band energies are those the analysis sees: E_b = 2 ∫_band |V|² df of the continuous
-    spectrum of the windowed signal (its first ``n_window`` samples), evaluated on an
-    ``ANALYSIS_PADDING``-times zero-padded grid (:func:`railvib.bands.band_energies`). A gain per
-    band is applied to the lines in the band and refined by fixed-point iteration, because a
-    line near an edge also feeds the neighbouring band; lines outside the bands are set to 0.
-    Returns the scaled spectrum and the total gain per band.
+    spectrum of the faded signal (its first ``fade.size`` samples times ``fade``), on an
+    ``ANALYSIS_PADDING``-times zero-padded grid (:func:`railvib.bands.band_energies`). The gain
+    is constant inside each band with smooth steps at the edges (:func:`_band_gain`); its values
+    are found by fixed-point iteration (a line near an edge also feeds the neighbouring band).
+    Returns the filtered spectrum and the gain per band.
     """
-    lower, upper = grid.edges
+    n_window = fade.size
     n_fft = 2 * (f.size - 1)
-    band = np.searchsorted(upper, f, side="right")
-    inside = (f >= lower[0]) & (band < lower.size)
-    band = np.where(inside, band, 0)
     n_pad = ANALYSIS_PADDING * n_window
     f_pad = np.fft.rfftfreq(n_pad, 1.0 / fs)
-    gains = np.ones(lower.size)
+    log_gains = np.zeros(grid.centres.size)
     for _ in range(MATCH_ITERATIONS):
-        scaled = np.where(inside, spectrum * gains[band], 0.0)
-        signal = np.fft.irfft(scaled, n=n_fft)[:n_window]
+        gain = _band_gain(f, grid, log_gains)
+        signal = np.fft.irfft(spectrum * gain, n=n_fft)[:n_window] * fade
         padded = np.fft.rfft(signal, n=n_pad) / fs
         energy = band_energies(f_pad, np.abs(padded) ** 2, f_min=grid.f_min, f_max=grid.f_max)
-        ratio = np.divide(target, energy, out=np.zeros_like(target), where=energy > 0.0)
-        gains = gains * np.sqrt(ratio)
-    return np.where(inside, spectrum * gains[band], 0.0), gains
+        if not np.all(energy > 0.0):
+            raise ValueError("the dynamic loads leave no energy in a band: cannot match it")
+        log_gains = log_gains + 0.5 * np.log(target / energy)
+    return spectrum * _band_gain(f, grid, log_gains), np.exp(log_gains)
 
 
-def _single_axle_dynamic(amplitudes, responses, soil, points, x, f, speed, grid, rng, n, fs, start):
-    """One axle's dynamic-load velocity over the single-axle window (samples from ``start``)."""
+def _single_axle_dynamic(
+    amplitudes, responses, transfer, points, f, speed, grid, rng, n, fs, start
+):
+    """One axle's dynamic-load velocity over its source window (n samples from ``start``).
+
+    ``transfer`` is H_S(x, y_j, f) of the excitation points on the window's lines ``f``.
+    """
     lower, upper = grid.edges
     nodes = grid.frequencies
     band = np.searchsorted(upper, f, side="right")  # band index of each line (n_bands: above)
@@ -488,13 +550,13 @@ def _single_axle_dynamic(amplitudes, responses, soil, points, x, f, speed, grid,
     lines = np.sqrt(density) * phases * np.exp(2j * np.pi * f * start)
 
     # envelope of each band: when the energy arrives (predict's G, term by term)
-    transfer = point_transfer_table(soil, np.array([x]), f, points)[0]  # (n_points, n_lines)
     weights = points.window[:, None] ** 2 * np.abs(transfer) ** 2
     step = np.angle(transfer[:, 1:] * np.conj(transfer[:, :-1]))
     delay = -step / (2.0 * np.pi * np.diff(f))[None, :]
     delay = np.concatenate([delay, delay[:, -1:]], axis=1)
     t = start + np.arange(n) / fs
     arrivals = points.positions / speed
+    nu = np.fft.rfftfreq(n, 1.0 / fs)
     signal = np.zeros(n)
     inside = density > 0.0
     for b in np.unique(band[inside]):
@@ -506,9 +568,15 @@ def _single_axle_dynamic(amplitudes, responses, soil, points, x, f, speed, grid,
         group = np.sum(w * delay[:, members], axis=1) / np.where(energy > 0.0, energy, 1.0)
         order = np.argsort(arrivals + group)
         envelope = np.interp(t, (arrivals + group)[order], energy[order], left=0.0, right=0.0)
-        mean_square = envelope.mean()
+        # the modulation, smoothed to a bandwidth well inside the band (Gaussian, sigma =
+        # width / ENVELOPE_RESOLUTION): a modulation as sharp as the sleeper passage would carry
+        # the strong high bands' energy into the weak low ones
+        sigma = grid.widths[b] / ENVELOPE_RESOLUTION
+        spectrum = np.fft.rfft(np.sqrt(envelope)) * np.exp(-0.5 * (nu / sigma) ** 2)
+        modulation = np.maximum(np.fft.irfft(spectrum, n=n), 0.0)
+        mean_square = np.mean(modulation**2)
         if mean_square <= 0.0:
             continue
         noise = _synthesise(np.where(members, lines, 0.0), n, fs)
-        signal += noise * np.sqrt(envelope / mean_square)
+        signal += noise * modulation / np.sqrt(mean_square)
     return signal

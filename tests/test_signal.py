@@ -10,10 +10,9 @@ Tolerances (what the synthesis reaches, with margin):
 - the static part of seed s reproduces ``predict(method="monte-carlo", realisations=1, seed=s)``,
   the same support realisation, to 5 % in 1–20 Hz (above, predict's 16 points per band do not
   resolve one realisation's spectrum);
-- the dynamic part of every realisation has predict's band values to 2 % from 5 Hz on and to
-  10 % in 1.6–4 Hz (it is matched band by band; the 1 and 1.25 Hz bands hold only two or three
-  lines of the single-axle window, and a line near an edge feeds two bands: within a factor 4;
-  the dynamic loads carry less than 5 % of the energy there);
+- the dynamic part of every realisation has predict's band values to 1 % from 1.6 Hz on (it is
+  matched band by band); the 1 and 1.25 Hz bands, only one or two lines of the single-axle
+  source window wide, to 30 % (the dynamic loads carry less than 5 % of the energy there);
 - the total, energy-averaged over 16 seeds, lies within 25 % (≈ 2 dB) of predict's expectation
   in every band and within 4 standard errors of the seed average; v_rms within 2 %.
 """
@@ -110,9 +109,8 @@ def test_dynamic_part_has_predicts_bands(signals, expected):
     for signal in signals.values():
         values = bands(signal, signal.dynamic)
         ratio = values / expected.dynamic
-        np.testing.assert_allclose(ratio[centres >= 5.0], 1.0, atol=0.02)
-        np.testing.assert_allclose(ratio[(centres >= 1.6) & (centres < 5.0)], 1.0, atol=0.1)
-        assert np.all((ratio[centres < 1.6] > 0.25) & (ratio[centres < 1.6] < 4.0))
+        np.testing.assert_allclose(ratio[centres >= 1.6], 1.0, atol=0.01)
+        np.testing.assert_allclose(ratio[centres < 1.6], 1.0, atol=0.3)
 
 
 def test_seed_average_reproduces_predict_expectation(signals, expected):
