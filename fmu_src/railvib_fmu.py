@@ -1,13 +1,20 @@
 """RailVib: the railvib prediction as an FMI 2.0 co-simulation slave (pythonfmu 0.7).
 
-A thin shell over :func:`railvib.predict`: the parameters are the arguments of one prediction
-(train speed, stiffness scatter, receiver distance, scenario, vehicle overrides, Monte-Carlo
-settings), the outputs its one-third-octave band spectra. Nothing depends on time: the outputs
-are computed when initialisation ends, and again at the first step after a parameter changed.
-A step without a change only compares the parameter values with those of the outputs.
+A thin shell over :func:`railvib.predict` and :func:`railvib.signal.passage_signal`: the
+parameters are the arguments of one prediction (train speed, stiffness scatter, receiver
+distance, scenario, vehicle overrides, Monte-Carlo settings), the outputs its one-third-octave
+band spectra and the ground velocity and acceleration of one passage in simulation time
+(``v_ground``, ``a_ground``). The band spectra do not depend on time: they, and the passage's
+signal (sampled at 4096 Hz, one support realisation seeded by ``seed``), are computed when
+initialisation ends, and again at the first step after a parameter changed. A step then only
+compares the parameter values and interpolates the signal at the step's end time t:
+``v_ground(t) = v(t - passage_start + start)``, linear between samples, zero outside the
+passage window, so the value at a time does not depend on the steps that led there.
+``passage_start`` is tunable and needs no recomputation; ``realisations`` does not change the
+signal.
 
-Caching: predictions are kept per instance and, since they are pure functions of the parameter
-values, also per process for all instances (bounded, least recently used first out; the arrays
+Caching: predictions and signals are kept per instance and, since they are pure functions of
+the parameter values, also per process for all instances (bounded, least recently used first out; the arrays
 are read-only). railvib itself caches its soil transfer functions per process, so a new train
 speed reuses the soil's, and a value seen before costs nothing.
 
@@ -53,6 +60,9 @@ from railvib_fmu_spec import (
     OUTPUTS,
     PARAMETER,
     PARAMETERS,
+    PREDICTION_PARAMETERS,
+    SIGNAL_PARAMETERS,
+    SIGNAL_SAMPLING_RATE,
     decorate,
     output_description,
 )
@@ -60,6 +70,7 @@ from railvib_fmu_spec import (
 import railvib
 from railvib.bands import band_centres
 from railvib.models import list_models, load_scenario
+from railvib.signal import passage_signal
 
 _TYPES = {"Real": Real, "Integer": Integer, "String": String}
 
@@ -93,6 +104,10 @@ class _Predictions:
 
 
 _SHARED = _Predictions(SHARED_CACHE_SIZE)
+#: Ground-velocity signals, per instance and per process (a signal holds some 10^5 samples).
+SIGNAL_CACHE_SIZE = 8
+SHARED_SIGNAL_CACHE_SIZE = 16
+_SHARED_SIGNALS = _Predictions(SHARED_SIGNAL_CACHE_SIZE)
 
 
 def _scenario_names() -> list[str]:
@@ -121,6 +136,9 @@ class RailVib(Fmi2Slave):
         self._computed_key: tuple | None = None
         self._failure: tuple[tuple, str] | None = None
         self._cache = _Predictions(CACHE_SIZE)
+        self._signals = _Predictions(SIGNAL_CACHE_SIZE)
+        self._signal = None
+        self._ground = (0.0, 0.0)
         self._scenarios: dict[str, object] = {}
         self._centres = np.asarray(band_centres(), dtype=float)
         zeros = np.zeros(N_BANDS)
@@ -145,11 +163,16 @@ class RailVib(Fmi2Slave):
         for output in OUTPUTS:
             if output.constant:
                 variability = Fmi2Variability.constant
+            elif output.continuous:
+                variability = Fmi2Variability.continuous
             else:
                 variability = Fmi2Variability.discrete
             for band, name in enumerate(output.names()):
                 if output.name == "f_centre":
                     getter = lambda j=band: self._centres[j]  # noqa: E731
+                elif output.continuous:  # v_ground, a_ground
+                    index = 0 if output.name == "v_ground" else 1
+                    getter = lambda j=index: self._ground[j]  # noqa: E731
                 elif output.banded:
                     getter = lambda key=keys[output.name], j=band: self._out[key][j]  # noqa: E731
                 else:
@@ -172,20 +195,28 @@ class RailVib(Fmi2Slave):
         root = super().to_xml(model_options or {})
         return decorate(root)
 
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self._start_time = float(start_time)
+
     def exit_initialization_mode(self):
         self._initialised = True
         if not self._refused:  # else nothing is computed: the first step discards
-            self._update()
+            if self._update():
+                self._follow(getattr(self, "_start_time", 0.0))
 
     def do_step(self, current_time, step_size):
         if self._refused:
             for message in self._refused.values():
                 self._error(f"step refused at t = {current_time:g} s: {message}")
             return False
-        return self._update()
+        if not self._update():
+            return False
+        self._follow(current_time + step_size)
+        return True
 
     def terminate(self):
         self._cache.clear()
+        self._signals.clear()
         self._scenarios.clear()
 
     # ------------------------------------------------------------------------------------------
@@ -232,7 +263,10 @@ class RailVib(Fmi2Slave):
         return scenario
 
     def _key(self) -> tuple:
-        return tuple(self._values[parameter.name] for parameter in PARAMETERS)
+        return tuple(self._values[name] for name in PREDICTION_PARAMETERS)
+
+    def _signal_key(self) -> tuple:
+        return tuple(self._values[name] for name in SIGNAL_PARAMETERS)
 
     # ------------------------------------------------------------------------------------------
     # Prediction
@@ -248,7 +282,8 @@ class RailVib(Fmi2Slave):
             return False
         try:
             scenario = self._scenario(self._values["scenario"])
-            shared_key = (str(getattr(scenario, "source", "")), key)
+            source = str(getattr(scenario, "source", ""))
+            shared_key = (source, key)
             outputs = self._cache.get(key) or _SHARED.get(shared_key)
             if outputs is None:
                 started = time.perf_counter()
@@ -265,11 +300,75 @@ class RailVib(Fmi2Slave):
             self._failure = (key, message)
             self._error(message)
             return False
+        signal_key = self._signal_key()
+        try:
+            signal = self._signals.get(signal_key) or _SHARED_SIGNALS.get((source, signal_key))
+            if signal is None:
+                started = time.perf_counter()
+                signal = self._synthesise(scenario)
+                elapsed = time.perf_counter() - started
+                self._log(
+                    f"computed the ground-velocity signal for {self._describe()} in "
+                    f"{elapsed:.3f} s ({signal.time.size} samples, {signal.duration:.3f} s)"
+                )
+                _SHARED_SIGNALS.put((source, signal_key), signal)
+        except Exception as error:
+            message = (
+                f"railvib.signal.passage_signal refused the parameters ({self._describe()}): "
+                f"{type(error).__name__}: {error}; the outputs keep their last valid values "
+                "(fmi2DoStep returns fmi2Discard until a parameter changes)"
+            )
+            self._failure = (key, message)
+            self._error(message)
+            return False
         self._cache.put(key, outputs)
+        self._signals.put(signal_key, signal)
         self._out = outputs
+        self._signal = signal
         self._computed_key = key
         self._failure = None
         return True
+
+    def _synthesise(self, scenario):
+        """The ground-velocity signal of the current parameters (railvib.signal)."""
+        values = self._values
+        signal = passage_signal(
+            scenario=scenario,
+            speed=values["train_speed"],
+            stiffness_scatter=values["stiffness_scatter"],
+            distance=values["distance"],
+            wheelset_mass=values["wheelset_mass"] or None,
+            axle_load=values["axle_load"] or None,
+            seed=values["seed"],
+            sampling_rate=SIGNAL_SAMPLING_RATE,
+        )
+        if not (np.all(np.isfinite(signal.velocity)) and np.all(np.isfinite(signal.acceleration))):
+            raise ValueError("the ground-velocity signal is not finite")
+        return signal
+
+    def _follow(self, t: float) -> None:
+        """Set v_ground and a_ground to the signal at simulation time ``t`` (s).
+
+        Signal time tau = t - passage_start + start: the passage window [start, end] of the
+        signal begins at passage_start. Linear between samples, zero outside the window: a
+        function of t alone, so the host's step size cannot change it.
+        """
+        signal = self._signal
+        if signal is None:
+            return
+        tau = t - self._values["passage_start"]  # seconds into the passage window
+        position = tau * signal.sampling_rate
+        last = signal.time.size - 1
+        if not 0.0 <= position <= last:
+            self._ground = (0.0, 0.0)
+            return
+        k = min(int(position), last - 1)
+        w = position - k
+        v, a = signal.velocity, signal.acceleration
+        self._ground = (
+            float((1.0 - w) * v[k] + w * v[k + 1]),
+            float((1.0 - w) * a[k] + w * a[k + 1]),
+        )
 
     def _predict(self, scenario) -> dict:
         values = self._values

@@ -27,6 +27,10 @@ DEFAULT_SPEED = 160.0 / 3.6
 #: Largest Integer the FMI 2 Integer type (fmi2Integer, int32) holds.
 INT32_MAX = 2**31 - 1
 
+#: Sampling rate of the ground-velocity signal behind v_ground and a_ground, Hz (interpolated
+#: linearly between samples: at the highest band, 282 Hz, that costs at most 2.3 % amplitude).
+SIGNAL_SAMPLING_RATE = 4096.0
+
 #: SI base-unit exponents of every unit used, and display units (name, factor) of some.
 UNITS: dict[str, dict[str, int]] = {
     "m/s": {"m": 1, "s": -1},
@@ -34,6 +38,8 @@ UNITS: dict[str, dict[str, int]] = {
     "N": {"kg": 1, "m": 1, "s": -2},
     "kg": {"kg": 1},
     "Hz": {"s": -1},
+    "s": {"s": 1},
+    "m/s2": {"m": 1, "s": -2},
     "1": {},
 }
 DISPLAY_UNITS: dict[str, tuple[tuple[str, float], ...]] = {
@@ -184,20 +190,43 @@ PARAMETERS: tuple[Parameter, ...] = (
         low=0,
         high=INT32_MAX,
     ),
+    Parameter(
+        "passage_start",
+        "Real",
+        0.0,
+        "Simulation time at which the passage of v_ground and a_ground begins: the first axle "
+        "is then L/(2 v_T) + t_m before the receiver (L = 100 m excitation section, margin "
+        "t_m = max(0.25 s, 50 m / v_T)); both are zero before it and after the passage",
+        unit="s",
+        low=-1e6,
+        high=1e6,
+        tunable=True,
+    ),
 )
 
 PARAMETER = {parameter.name: parameter for parameter in PARAMETERS}
 
+#: The parameters of the band prediction (all but passage_start), and of the ground signal
+#: (also not the Monte-Carlo realisations: the signal is one realisation of the support).
+PREDICTION_PARAMETERS = tuple(p.name for p in PARAMETERS if p.name != "passage_start")
+SIGNAL_PARAMETERS = tuple(name for name in PREDICTION_PARAMETERS if name != "realisations")
+
 
 @dataclass(frozen=True)
 class Output:
-    """One output of the FMU; ``banded`` outputs exist once per band, as ``name[1..25]``."""
+    """One output of the FMU; ``banded`` outputs exist once per band, as ``name[1..25]``.
+
+    ``continuous`` outputs follow simulation time (the others change only with a parameter);
+    ``signed`` ones may be negative (the others get ``min = 0``).
+    """
 
     name: str
     unit: str
     description: str
     banded: bool = True
     constant: bool = False
+    continuous: bool = False
+    signed: bool = False
 
     def names(self) -> list[str]:
         if not self.banded:
@@ -222,6 +251,25 @@ OUTPUTS: tuple[Output, ...] = (
     ),
     Output("F_dynamic", "N", "Dynamic axle load in band {i} (all irregularities together)"),
     Output("v_rms", "m/s", "Ground velocity, all bands together", banded=False),
+    Output(
+        "v_ground",
+        "m/s",
+        "Vertical ground velocity at the receiver during the passage (one realisation, seeded "
+        "by seed; its third-octave bands are v_total's); zero before passage_start and after "
+        "the passage",
+        banded=False,
+        continuous=True,
+        signed=True,
+    ),
+    Output(
+        "a_ground",
+        "m/s2",
+        "Vertical ground acceleration at the receiver, the time derivative of v_ground "
+        "(spectral derivative)",
+        banded=False,
+        continuous=True,
+        signed=True,
+    ),
 )
 
 
@@ -269,7 +317,7 @@ def type_attributes() -> dict[str, dict[str, str]]:
     for output in OUTPUTS:
         for name in output.names():
             extra = {"unit": output.unit}
-            if output.unit != "Hz":
+            if output.unit != "Hz" and not output.signed:
                 extra["min"] = "0"
             attributes[name] = extra
     return attributes
@@ -323,11 +371,15 @@ def variable_table() -> list[tuple[str, str, str, str, str, str]]:
         )
     for output in OUTPUTS:
         name = f"{output.name}[1..{N_BANDS}]" if output.banded else output.name
+        if output.constant:
+            variability = "constant"
+        else:
+            variability = "continuous" if output.continuous else "discrete"
         rows.append(
             (
                 name,
                 "output",
-                "constant" if output.constant else "discrete",
+                variability,
                 output.unit,
                 "",
                 output_description(output, None).replace("{i}", "i"),

@@ -48,6 +48,10 @@ FAR = {"distance": 30.0}
 FAR_SLOW = {"distance": 30.0, "train_speed": 25.0}
 SITE_W = {"scenario": "site_w"}
 COSIM_STEP_NS = 100_000_000  # 0.1 s: libcosim counts integer nanoseconds
+# The passage as a time signal (issue 8; tested in the block at the end): variables beyond the
+# band-spectrum contract above
+SIGNAL_PARAMETERS = {"passage_start"}
+SIGNAL_OUTPUTS = {"v_ground": "m/s", "a_ground": "m/s2"}
 
 
 @pytest.fixture(scope="module")
@@ -132,7 +136,7 @@ def test_model_description_is_valid_and_complete(fmu, model_description, fresh):
         "seed": ("fixed", None, 0, 2**31 - 1),
     }
     parameters = {v.name for v in md.modelVariables if v.causality == "parameter"}
-    assert parameters == set(expected)
+    assert parameters == set(expected) | SIGNAL_PARAMETERS
     for name, (variability, unit, low, high) in expected.items():
         variable = variables[name]
         assert variable.variability == variability, name
@@ -147,15 +151,16 @@ def test_model_description_is_valid_and_complete(fmu, model_description, fresh):
     assert float(variables["train_speed"].start) == pytest.approx(160 / 3.6, rel=1e-15)
 
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    assert sorted(v.name for v in outputs) == sorted(OUTPUT_NAMES)
+    assert sorted(v.name for v in outputs) == sorted(OUTPUT_NAMES + list(SIGNAL_OUTPUTS))
     units = {"v_total": "m/s", "v_dynamic": "m/s", "v_static": "m/s", "F_dynamic": "N"}
+    units.update(SIGNAL_OUTPUTS)
     for variable in outputs:
         base = variable.name.split("[")[0]
         assert variable.unit == {**units, "f_centre": "Hz", "v_rms": "m/s"}[base]
     f_centre = [float(variables[f"f_centre[{i}]"].start) for i in range(1, 26)]
     np.testing.assert_allclose(f_centre, band_centres(), rtol=1e-15)
     calculated = [v for v in outputs if v.variability != "constant"]
-    assert len(md.initialUnknowns) == len(calculated) == 101
+    assert len(md.initialUnknowns) == len(calculated) == 101 + len(SIGNAL_OUTPUTS)
     assert len(md.outputs) == len(outputs)
 
 
@@ -449,3 +454,136 @@ def test_libcosimpy_host_survives_bad_input(fresh):
     assert all(
         value == 0.0 or name.startswith("f_centre") for name, value in report["outputs"][0].items()
     )
+
+
+# ----------------------------------------------------------------------------------------------
+# The passage as a time signal: v_ground, a_ground, passage_start (issue 8)
+# ----------------------------------------------------------------------------------------------
+
+
+def _signal(**parameters):
+    """railvib.signal.passage_signal for FMU parameter values, at the FMU's sampling rate."""
+    from railvib.signal import passage_signal
+
+    values = {**DEFAULTS, **parameters}
+    return passage_signal(
+        scenario=railvib.load_scenario(values["scenario"]),
+        speed=values["train_speed"],
+        stiffness_scatter=values["stiffness_scatter"],
+        distance=values["distance"],
+        wheelset_mass=values["wheelset_mass"] or None,
+        axle_load=values["axle_load"] or None,
+        seed=values["seed"],
+        sampling_rate=4096.0,
+    )
+
+
+def _ground(instance: Slave) -> tuple[float, float]:
+    return instance.get("v_ground"), instance.get("a_ground")
+
+
+def _signals_computed(instance: Slave) -> int:
+    return sum("computed the ground-velocity signal" in text for _, _, text in instance.messages)
+
+
+def test_signal_variables_in_model_description(model_description):
+    variables = {v.name: v for v in model_description.modelVariables}
+    start = variables["passage_start"]
+    assert (start.causality, start.variability, start.type) == ("parameter", "tunable", "Real")
+    assert start.unit == "s" and float(start.start) == 0.0
+    assert float(start.min) == -1e6 and float(start.max) == 1e6
+    for name, unit in SIGNAL_OUTPUTS.items():
+        variable = variables[name]
+        assert (variable.causality, variable.variability) == ("output", "continuous"), name
+        assert variable.unit == unit and variable.min is None, name  # signed: no min = 0
+        assert variable.description
+    assert {"s", "m/s2"} <= {unit.name for unit in model_description.unitDefinitions}
+
+
+def test_ground_velocity_follows_the_signal_and_is_zero_outside_the_passage(slave):
+    slave.initialise(passage_start=1.0)
+    expected = _signal()
+    assert _ground(slave) == (0.0, 0.0)  # t = 0: before the passage
+    step = 0.01
+    times, values = [], []
+    stop = 1.0 + expected.duration + 0.5
+    while slave.time < stop:
+        assert slave.step(step) == FMI_OK
+        times.append(slave.time)
+        values.append(_ground(slave))
+    times, values = np.array(times), np.array(values)
+    v_ref, a_ref = expected.at(times - 1.0 + expected.start)
+    peak = np.abs(expected.velocity).max()
+    np.testing.assert_allclose(values[:, 0], v_ref, rtol=0, atol=1e-9 * peak)
+    np.testing.assert_allclose(values[:, 1], a_ref, rtol=0, atol=1e-9 * np.abs(a_ref).max())
+    before, after = times <= 1.0, times > 1.0 + expected.duration
+    assert before.sum() >= 99 and after.sum() >= 40
+    assert np.all(values[before] == 0.0) and np.all(values[after] == 0.0)
+    during = values[~before & ~after, 0]
+    assert np.abs(during).max() > 0.5 * peak
+    # the first axle passes the receiver -start after passage_start
+    assert expected.start == pytest.approx(
+        -50.0 / DEFAULTS["train_speed"] - expected.settings["margin"]
+    )
+    assert slave.errors() == []
+
+
+def test_step_size_does_not_change_the_ground_velocity(unzipdir):
+    results = [
+        simulate_fmu(
+            str(unzipdir),
+            start_values={"passage_start": 0.25},
+            stop_time=2.0,
+            output_interval=interval,
+            output=["v_ground", "a_ground"],
+        )
+        for interval in (0.004, 0.01)
+    ]
+    for result in results:
+        assert result["time"][-1] == pytest.approx(2.0)
+    fine, coarse = results
+    common = np.round(coarse["time"] / 0.02, 9) % 1 == 0  # multiples of 0.02 s
+    index = np.searchsorted(fine["time"], coarse["time"][common] - 1e-9)
+    np.testing.assert_allclose(fine["time"][index], coarse["time"][common], atol=1e-9)
+    for name in ("v_ground", "a_ground"):
+        scale = np.abs(coarse[name]).max()
+        assert scale > 0.0
+        np.testing.assert_allclose(fine[name][index], coarse[name][common], atol=1e-9 * scale)
+
+
+def test_passage_start_is_tunable_without_recomputing(slave):
+    slave.initialise()
+    expected = _signal()
+    computed = _signals_computed(slave)
+    for _ in range(50):
+        assert slave.step(0.01) == FMI_OK
+    v_now = slave.get("v_ground")
+    assert v_now == pytest.approx(float(expected.at(0.5 + expected.start)[0]), abs=1e-15)
+    slave.set(passage_start=0.3)  # takes effect at the next step, like every tunable parameter
+    assert slave.get("v_ground") == v_now
+    assert slave.step(0.01) == FMI_OK
+    v, a = expected.at(0.51 - 0.3 + expected.start)
+    assert _ground(slave) == pytest.approx((float(v), float(a)), abs=1e-15)
+    slave.set(passage_start=100.0)  # the passage has not begun yet
+    assert slave.step(0.01) == FMI_OK and _ground(slave) == (0.0, 0.0)
+    assert _signals_computed(slave) == computed
+    started = time.perf_counter()
+    for _ in range(200):
+        assert slave.step(0.001) == FMI_OK
+    assert (time.perf_counter() - started) / 200 < 2e-3
+    assert slave.errors() == []
+
+
+def test_seed_and_parameters_change_the_signal(slave):
+    slave.initialise(seed=7, passage_start=-1.0)  # one second into the passage at t = 0
+    seven = _signal(seed=7)
+    v, a = seven.at(1.0 + seven.start)  # t = 0 is 1 s after passage_start
+    assert _ground(slave) == pytest.approx((float(v), float(a)), abs=1e-15)
+    default = _signal()
+    assert not np.isclose(float(default.at(1.0 + default.start)[0]), float(v))
+    assert_outputs_equal(slave.outputs(), reference(seed=7))  # bands: the expectation
+    slave.set(distance=30.0)
+    assert slave.step(0.01) == FMI_OK
+    far = _signal(seed=7, distance=30.0)
+    v, a = far.at(1.01 + far.start)
+    assert _ground(slave) == pytest.approx((float(v), float(a)), abs=1e-15)
