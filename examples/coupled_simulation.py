@@ -1,0 +1,302 @@
+"""A train passes a building: RailVib.fmu drives Building.fmu in a libcosim co-simulation.
+
+    python examples/coupled_simulation.py                       # 160 km/h at 10 m, 12 s
+    python examples/coupled_simulation.py --speed-kmh 250 --distance 20 --natural-frequency 8
+    python examples/coupled_simulation.py --stop-time 3 --out floor.png --json summary.json
+
+Two FMUs, one master: libcosim (libcosimpy, Open Simulation Platform) steps RailVib.fmu and
+Building.fmu with a fixed communication step (default 1 ms; libcosim counts INTEGER
+nanoseconds) and connects RailVib's output ``v_ground`` (the vertical ground velocity of one
+passage at the receiver) to the building's input ``v_base``. The script records both, plots
+ground and floor velocity over time with the floor/ground transmissibility estimated from the
+two signals (Welch cross spectra, H1 = S_gf / S_gg) against the oscillator's exact one, writes
+the PNG atomically (a temporary file in the same folder, then renamed) and prints where the
+transmissibility peaks: at the building's natural frequency.
+
+The FMUs are built first when missing (or with ``--rebuild``): ``build_fmu.py`` for RailVib and
+``examples/building/build_building_fmu.py`` for the building, both into ``dist/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+DIST = ROOT / "dist"
+NANOSECONDS = 1_000_000_000
+
+
+def build_missing(railvib_fmu: Path, building_fmu: Path, *, rebuild: bool = False) -> None:
+    """Build RailVib.fmu and Building.fmu where they are missing (all with ``rebuild``)."""
+    if rebuild or not railvib_fmu.exists():
+        sys.path.insert(0, str(ROOT))
+        from build_fmu import build
+
+        print(f"building {build(railvib_fmu)}", flush=True)
+    if rebuild or not building_fmu.exists():
+        sys.path.insert(0, str(HERE / "building"))
+        from build_building_fmu import build
+
+        print(f"building {build(building_fmu)}", flush=True)
+
+
+def simulate(
+    railvib_fmu: Path,
+    building_fmu: Path,
+    *,
+    stop_time: float,
+    step: float = 1e-3,
+    railvib_values: dict | None = None,
+    building_values: dict | None = None,
+) -> dict[str, np.ndarray]:
+    """Co-simulate the two FMUs with libcosim; return the recorded time series.
+
+    Parameters
+    ----------
+    railvib_fmu, building_fmu : Path
+        The two FMUs.
+    stop_time : float
+        End of the simulation, s (from 0).
+    step : float
+        Communication step, s; libcosim takes it as a whole number of nanoseconds.
+    railvib_values, building_values : dict
+        Start values by variable name (Real, Integer or String as the FMU declares them).
+
+    Returns
+    -------
+    dict
+        ``time`` (s), ``v_ground`` (m/s), ``v_base`` (m/s, what the building received),
+        ``v_floor`` (m/s), ``a_floor`` (m/s²), one sample per communication point from 0.
+    """
+    from libcosimpy import CosimConstants
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+    step_ns = int(round(step * NANOSECONDS))
+    stop_ns = int(round(stop_time * NANOSECONDS))
+    if step_ns <= 0 or stop_ns < step_ns:
+        raise ValueError(f"step {step!r} s and stop_time {stop_time!r} s: need 0 < step <= stop")
+    execution = CosimExecution.from_step_size(step_ns)
+    train = execution.add_local_slave(
+        CosimLocalSlave(fmu_path=str(railvib_fmu), instance_name="railvib")
+    )
+    house = execution.add_local_slave(
+        CosimLocalSlave(fmu_path=str(building_fmu), instance_name="building")
+    )
+    variables = {
+        index: {v.name.decode(): v for v in execution.slave_variables(index)}
+        for index in (train, house)
+    }
+
+    def initial(index: int, values: dict) -> None:
+        for name, value in values.items():
+            variable = variables[index][name]
+            kind = CosimVariableType(variable.type)
+            if kind == CosimVariableType.REAL:
+                ok = execution.real_initial_value(index, variable.reference, float(value))
+            elif kind == CosimVariableType.INTEGER:
+                ok = execution.integer_initial_value(index, variable.reference, int(value))
+            else:
+                ok = execution.string_initial_value(index, variable.reference, str(value))
+            if not ok:
+                raise RuntimeError(f"libcosim refused the start value {name} = {value!r}")
+
+    initial(train, railvib_values or {})
+    initial(house, building_values or {})
+    ground = variables[train]["v_ground"].reference
+    status = execution.connect_real_variables(
+        train, ground, house, variables[house]["v_base"].reference
+    )
+    if status != CosimConstants.success:  # a C status code, not a bool
+        raise RuntimeError("libcosim could not connect railvib.v_ground to building.v_base")
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    house_names = ("v_base", "v_floor", "a_floor")
+    house_references = [variables[house][name].reference for name in house_names]
+
+    records = []
+    steps = stop_ns // step_ns
+    for _ in range(steps):
+        if not execution.step():
+            raise RuntimeError(f"libcosim failed at t = {execution.status().current_time} ns")
+        t = execution.status().current_time / NANOSECONDS
+        records.append(
+            [t, observer.last_real_values(train, [ground])[0]]
+            + list(observer.last_real_values(house, house_references))
+        )
+    execution.stop()
+    table = np.array([[0.0] * 5] + records)
+    names = ("time", "v_ground", *house_names)
+    return {name: table[:, i] for i, name in enumerate(names)}
+
+
+def transmissibility(result: dict, *, segment: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """|H1| = |S_gf / S_gg| of floor over ground velocity (Welch, Hann segments of ``segment`` s,
+    at most half the record).
+
+    The building received ``v_base`` = ``v_ground`` one communication step late (libcosim passes
+    the value of the last communication point), so the estimate uses ``v_base``.
+    """
+    from scipy import signal
+
+    dt = float(np.median(np.diff(result["time"])))
+    fs = 1.0 / dt
+    n = min(int(round(segment * fs)), result["time"].size // 2)
+    f, s_gg = signal.welch(result["v_base"], fs=fs, nperseg=n)
+    _, s_gf = signal.csd(result["v_base"], result["v_floor"], fs=fs, nperseg=n)
+    ratio = np.abs(s_gf) / np.where(s_gg > 0.0, s_gg, np.inf)
+    return f, ratio
+
+
+def exact_transmissibility(f: np.ndarray, natural_frequency: float, damping_ratio: float):
+    """|W / V_base| of the damped oscillator on a moving base."""
+    eta = np.asarray(f) / natural_frequency
+    two_zeta_eta = 2.0 * damping_ratio * eta
+    return np.sqrt((1.0 + two_zeta_eta**2) / ((1.0 - eta**2) ** 2 + two_zeta_eta**2))
+
+
+def plot(result: dict, path: Path, *, natural_frequency: float, damping_ratio: float, title: str):
+    """Ground and floor velocity over time, and the transmissibility; PNG written atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    f, ratio = transmissibility(result)
+    figure, (ground, floor, bottom) = plt.subplots(
+        3, 1, figsize=(10, 9), constrained_layout=True, height_ratios=(1, 1, 1.3)
+    )
+    ground.plot(result["time"], 1e3 * result["v_ground"], lw=0.5, color="C0")
+    ground.set(ylabel="ground v_ground / (mm/s)", title=title)
+    floor.plot(result["time"], 1e3 * result["v_floor"], lw=0.6, color="C1")
+    floor.set(xlabel="time / s", ylabel="floor v_floor / (mm/s)")
+    for axes in (ground, floor):
+        axes.grid(alpha=0.3)
+        axes.set_xlim(result["time"][0], result["time"][-1])
+    live = (f >= 1.0) & (f <= 100.0)
+    bottom.loglog(f[live], ratio[live], label="from the co-simulation, |S_gf / S_gg|")
+    bottom.loglog(
+        f[live],
+        exact_transmissibility(f[live], natural_frequency, damping_ratio),
+        "--",
+        label="damped oscillator, exact",
+    )
+    bottom.axvline(natural_frequency, color="k", lw=0.8, label=f"f_n = {natural_frequency:g} Hz")
+    bottom.set(xlabel="frequency / Hz", ylabel="floor / ground velocity")
+    bottom.legend(loc="lower left")
+    bottom.grid(alpha=0.3, which="both")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            figure.savefig(stream, format="png", dpi=110)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    finally:
+        plt.close(figure)
+    return path
+
+
+def summary(result: dict, *, natural_frequency: float, passage_start: float) -> dict:
+    """Peak values, the transmissibility peak and what the ground did before the passage."""
+    f, ratio = transmissibility(result)
+    live = (f >= 1.0) & (f <= 100.0)
+    peak = float(f[live][np.argmax(ratio[live])])
+    before = result["time"] < passage_start
+    return {
+        "samples": int(result["time"].size),
+        "stop_time": float(result["time"][-1]),
+        "v_ground_peak": float(np.abs(result["v_ground"]).max()),
+        "v_floor_peak": float(np.abs(result["v_floor"]).max()),
+        "v_ground_max_before_passage": float(np.abs(result["v_ground"][before]).max(initial=0.0)),
+        "transmissibility_peak_frequency": peak,
+        "transmissibility_peak": float(ratio[live].max()),
+        "natural_frequency": natural_frequency,
+        "resolution": float(f[1] - f[0]),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--railvib", type=Path, default=DIST / "RailVib.fmu")
+    parser.add_argument("--building", type=Path, default=DIST / "Building.fmu")
+    parser.add_argument("--rebuild", action="store_true", help="build both FMUs first")
+    parser.add_argument("--scenario", default="standard")
+    parser.add_argument("--speed-kmh", type=float, default=160.0, help="train speed, km/h")
+    parser.add_argument("--distance", type=float, default=10.0, help="building from track, m")
+    parser.add_argument("--seed", type=int, default=1, help="support and phase realisation")
+    parser.add_argument("--passage-start", type=float, default=0.5, help="s")
+    parser.add_argument("--natural-frequency", type=float, default=10.0, help="Hz")
+    parser.add_argument("--damping-ratio", type=float, default=0.05, help="1")
+    parser.add_argument("--stop-time", type=float, default=12.0, help="s")
+    parser.add_argument("--step", type=float, default=1e-3, help="communication step, s")
+    parser.add_argument("--out", type=Path, default=HERE / "coupled_simulation.png")
+    parser.add_argument("--json", type=Path, default=None, help="write the summary here")
+    arguments = parser.parse_args(argv)
+
+    build_missing(arguments.railvib, arguments.building, rebuild=arguments.rebuild)
+    speed = arguments.speed_kmh / 3.6
+    result = simulate(
+        arguments.railvib,
+        arguments.building,
+        stop_time=arguments.stop_time,
+        step=arguments.step,
+        railvib_values={
+            "scenario": arguments.scenario,
+            "train_speed": speed,
+            "distance": arguments.distance,
+            "seed": arguments.seed,
+            "passage_start": arguments.passage_start,
+        },
+        building_values={
+            "natural_frequency": arguments.natural_frequency,
+            "damping_ratio": arguments.damping_ratio,
+        },
+    )
+    title = (
+        f"{arguments.scenario}: train at {arguments.speed_kmh:g} km/h, building at "
+        f"{arguments.distance:g} m (f_n = {arguments.natural_frequency:g} Hz, "
+        f"zeta = {arguments.damping_ratio:g}); libcosim, step {arguments.step * 1e3:g} ms"
+    )
+    path = plot(
+        result,
+        arguments.out,
+        natural_frequency=arguments.natural_frequency,
+        damping_ratio=arguments.damping_ratio,
+        title=title,
+    )
+    report = summary(
+        result,
+        natural_frequency=arguments.natural_frequency,
+        passage_start=arguments.passage_start,
+    )
+    report["png"] = str(path)
+    print(
+        f"wrote {path}: peak ground velocity {report['v_ground_peak'] * 1e3:.3g} mm/s, "
+        f"peak floor velocity {report['v_floor_peak'] * 1e3:.3g} mm/s; floor/ground "
+        f"transmissibility peaks at {report['transmissibility_peak_frequency']:.3g} Hz "
+        f"({report['transmissibility_peak']:.3g}), f_n = {arguments.natural_frequency:g} Hz"
+    )
+    if arguments.json is not None:
+        arguments.json.write_text(json.dumps(report, indent=2))
+    return 0 if math.isfinite(report["v_floor_peak"]) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
