@@ -204,6 +204,9 @@ def plot(result: dict, path: Path, *, natural_frequency: float, damping_ratio: f
     try:
         with os.fdopen(handle, "wb") as stream:
             figure.savefig(stream, format="png", dpi=110)
+        umask = os.umask(0)  # mkstemp makes the file private: give it the usual mode
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
