@@ -1,0 +1,166 @@
+"""Tests of examples/: Building.fmu on its own, and the coupled RailVib + Building simulation.
+
+Both FMUs are built once per module in separate processes; the coupled example runs in a fresh
+process (libcosim loads both FMUs into it) on a short case.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pythonfmu", reason="the examples need pythonfmu (pip install -e '.[fmu]')")
+fmpy = pytest.importorskip("fmpy", reason="the examples need fmpy (pip install -e '.[fmu]')")
+
+from fmpy import read_model_description, simulate_fmu  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
+from fmu_helpers import ROOT, build_fmu, run_fresh  # noqa: E402
+
+EXAMPLES = ROOT / "examples"
+BUILDING_BUILD = EXAMPLES / "building" / "build_building_fmu.py"
+COUPLED = EXAMPLES / "coupled_simulation.py"
+
+
+def exact_transmissibility(f: float, natural_frequency: float, damping_ratio: float) -> float:
+    eta = f / natural_frequency
+    two_zeta_eta = 2.0 * damping_ratio * eta
+    return math.sqrt((1.0 + two_zeta_eta**2) / ((1.0 - eta**2) ** 2 + two_zeta_eta**2))
+
+
+@pytest.fixture(scope="module")
+def building(tmp_path_factory) -> Path:
+    destination = tmp_path_factory.mktemp("building") / "Building.fmu"
+    completed = subprocess.run(
+        [sys.executable, str(BUILDING_BUILD), "--dest", str(destination)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert completed.returncode == 0, completed.stderr
+    return destination
+
+
+def _sine_response(building: Path, frequency: float, step: float, values: dict) -> np.ndarray:
+    """|v_floor| / |v_base| over the last second of a 4 s sine input of ``frequency``."""
+    t = np.arange(0.0, 4.0 + step / 2, step)
+    signal = np.zeros(t.size, dtype=[("time", float), ("v_base", float)])
+    signal["time"] = t
+    signal["v_base"] = 1e-3 * np.sin(2 * np.pi * frequency * t)
+    result = simulate_fmu(
+        str(building),
+        start_values=values,
+        stop_time=4.0,
+        output_interval=step,
+        input=signal,
+        output=["v_floor"],
+    )
+    assert result["time"][-1] == pytest.approx(4.0)
+    return np.abs(result["v_floor"][result["time"] > 3.0]).max() / 1e-3
+
+
+def test_building_fmu_is_valid(building):
+    assert validate_fmu(str(building)) == []
+    md = read_model_description(str(building))
+    assert md.modelName == "Building"
+    variables = {v.name: v for v in md.modelVariables}
+    assert variables["v_base"].causality == "input"
+    assert {"v_floor", "a_floor", "drift"} <= {
+        v.name for v in md.modelVariables if v.causality == "output"
+    }
+    for name, start in (("natural_frequency", 10.0), ("damping_ratio", 0.05)):
+        assert variables[name].causality == "parameter"
+        assert float(variables[name].start) == start
+    assert len(md.initialUnknowns) == 3
+
+
+@pytest.mark.parametrize(("frequency", "tolerance"), [(12.0, 0.02), (24.0, 0.02), (3.0, 0.02)])
+def test_building_follows_the_exact_transmissibility(building, frequency, tolerance):
+    values = {"natural_frequency": 12.0, "damping_ratio": 0.1}
+    ratio = _sine_response(building, frequency, 5e-4, values)
+    assert ratio == pytest.approx(exact_transmissibility(frequency, 12.0, 0.1), rel=tolerance)
+
+
+def test_building_steps_exactly_whatever_the_step(building):
+    # a constant input is held exactly by every step size: the same state at common times
+    results = []
+    for step in (1e-3, 4e-3):
+        t = np.array([0.0, 1.0])
+        signal = np.zeros(2, dtype=[("time", float), ("v_base", float)])
+        signal["time"], signal["v_base"] = t, 1e-3
+        results.append(
+            simulate_fmu(
+                str(building),
+                stop_time=0.4,
+                output_interval=step,
+                input=signal,
+                output=["v_floor", "drift"],
+            )
+        )
+    fine, coarse = results
+    index = np.searchsorted(fine["time"], coarse["time"] - 1e-9)
+    np.testing.assert_allclose(fine["time"][index], coarse["time"], atol=1e-9)
+    for name in ("v_floor", "drift"):
+        np.testing.assert_allclose(fine[name][index], coarse[name], rtol=1e-9, atol=1e-15)
+    assert np.abs(coarse["drift"]).max() > 0.0
+
+
+def test_building_refuses_a_bad_parameter(building):
+    result = simulate_fmu(
+        str(building),
+        start_values={"natural_frequency": -1.0},
+        stop_time=0.1,
+        output_interval=0.01,
+        output=["v_floor"],
+    )
+    assert result["time"][-1] < 0.1  # fmi2Discard: fmpy stops early, without an exception
+
+
+@pytest.fixture(scope="module")
+def railvib(tmp_path_factory) -> Path:
+    return build_fmu(tmp_path_factory.mktemp("railvib") / "RailVib.fmu")
+
+
+def test_coupled_example_runs_and_the_building_responds_at_its_natural_frequency(
+    railvib, building, tmp_path
+):
+    pytest.importorskip("libcosimpy", reason="the coupled example needs libcosimpy")
+    out = tmp_path / "out"
+    arguments = [
+        COUPLED,
+        "--railvib",
+        railvib,
+        "--building",
+        building,
+        "--stop-time",
+        "3.5",
+        "--passage-start",
+        "0.25",
+        "--speed-kmh",
+        "200",
+        "--natural-frequency",
+        "16",
+        "--out",
+        out / "coupled.png",
+        "--json",
+        tmp_path / "summary.json",
+    ]
+    completed = run_fresh(arguments, tmp_path, timeout=300)
+    assert completed.returncode == 0, completed.stdout + completed.stderr
+    assert "transmissibility peaks at" in completed.stdout
+    png = out / "coupled.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in out.iterdir()) == ["coupled.png"]  # no temporary left
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["samples"] == 3501 and summary["stop_time"] == pytest.approx(3.5)
+    assert summary["v_ground_max_before_passage"] == 0.0  # zero before passage_start
+    assert summary["v_ground_peak"] > 1e-4 and summary["v_floor_peak"] > 1e-6
+    peak = summary["transmissibility_peak_frequency"]
+    assert abs(peak - 16.0) <= max(1.5 * summary["resolution"], 1.6), summary
+    assert summary["transmissibility_peak"] > 3.0  # 1 / (2 zeta) = 10 for the exact oscillator
