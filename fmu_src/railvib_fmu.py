@@ -14,9 +14,9 @@ passage window, so the value at a time does not depend on the steps that led the
 signal.
 
 Caching: predictions and signals are kept per instance and, since they are pure functions of
-the parameter values, also per process for all instances (bounded, least recently used first out; the arrays
-are read-only). railvib itself caches its soil transfer functions per process, so a new train
-speed reuses the soil's, and a value seen before costs nothing.
+the parameter values, also per process for all instances (bounded, least recently used first
+out; the arrays are read-only). railvib itself caches its soil transfer functions per process,
+so a new train speed reuses the soil's, and a value seen before costs nothing.
 
 Bad input never stops the host. pythonfmu turns every Python exception into ``fmi2Fatal``, which
 libcosim answers by aborting the whole process, so nothing here raises to pythonfmu. Instead:

@@ -186,7 +186,8 @@ PARAMETERS: tuple[Parameter, ...] = (
         "seed",
         "Integer",
         1,
-        "Seed of the random generator of the Monte-Carlo supports (same seed, same result)",
+        "Seed of the random generator: the Monte-Carlo supports, and the support and phases "
+        "of the realisation behind v_ground and a_ground (same seed, same result)",
         low=0,
         high=INT32_MAX,
     ),
@@ -254,9 +255,10 @@ OUTPUTS: tuple[Output, ...] = (
     Output(
         "v_ground",
         "m/s",
-        "Vertical ground velocity at the receiver during the passage (one realisation, seeded "
-        "by seed; its third-octave bands are v_total's); zero before passage_start and after "
-        "the passage",
+        "Vertical ground velocity at the receiver during the passage: one realisation (seeded "
+        "by seed) whose third-octave bands reproduce v_total (the dynamic part in every "
+        "realisation, the static part on average over seeds); zero before passage_start and "
+        "after the passage",
         banded=False,
         continuous=True,
         signed=True,
