@@ -42,8 +42,12 @@ The signal is built for one axle and then for the train:
    spectrum-compatible ground-motion synthesis, the train's dynamic spectrum is multiplied by a
    gain that is constant inside each band (smooth steps at the edges, :func:`_band_gain`),
    iterated until the band analysis of the faded signal gives predict's dynamic band energies
-   (the gains are in ``settings["dynamic_band_gains"]``). The static part is not matched: it is
-   one support realisation, and its seed average converges to predict's expectation.
+   (the gains are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). A band more
+   than some 20 dB below a neighbour's strong train line can stay above its target: the
+   analysis of a record a few seconds long leaks that line into it (seen at 100 m/s on the
+   site-W soil, 2.5 Hz band; at 160 km/h every band from 1.6 Hz on is matched to 1 %). The
+   static part is not matched: it is one support realisation, and its seed average converges
+   to predict's expectation.
 
 The static loads keep their lines below the lowest band (the quasi-static bump); no line
 above the upper edge of the highest band (281.8 Hz) is synthesised.
@@ -128,11 +132,15 @@ FALLBACK_SHEAR_WAVE_VELOCITY = 100.0
 CELL_SAMPLES = 16
 #: The modulation of a band's dynamic loads is smoothed to a bandwidth of (band width) / this.
 ENVELOPE_RESOLUTION = 8.0
+#: Largest correction of a band's amplitude by the match: a factor 10 up or down.
+MAX_LOG_GAIN = float(np.log(10.0))
 #: Half-width of the smooth step of the matching gain at a band edge, in bands.
 GAIN_TRANSITION = 0.1
 #: Zero-padding factor of the band analysis that the dynamic loads are matched on, and the
 #: fixed-point iterations of the match.
 ANALYSIS_PADDING = 8
+#: The match analyses the signal at a rate of at least this times twice the top band edge.
+DECIMATION_HEADROOM = 1.1
 MATCH_ITERATIONS = 12
 #: Largest sampling rate, Hz.
 MAX_SAMPLING_RATE = 100e3
@@ -357,7 +365,9 @@ def passage_signal(
     # the train: v(t) = sum_k v_1(t - T_k), exact fractional delays on the fine grid
     n_fft = fft.next_fast_len(n_window)
     f_fine = np.fft.rfftfreq(n_fft, 1.0 / fs)
-    sequence = np.exp(-2j * np.pi * f_fine[:, None] * arrivals[None, :]).sum(axis=1)
+    sequence = np.zeros(f_fine.size, dtype=complex)
+    for arrival in arrivals:  # axle by axle: no (lines x axles) temporary
+        sequence += np.exp(-2j * np.pi * f_fine * arrival)
     parts = np.stack([v_static_1, v_dynamic_1])
     spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
     fade = _fade(n_window, int(round(margin * fs)))
@@ -509,17 +519,24 @@ def _match_bands(spectrum, f, grid, target, fade, fs):
     """
     n_window = fade.size
     n_fft = 2 * (f.size - 1)
-    n_pad = ANALYSIS_PADDING * n_window
-    f_pad = np.fft.rfftfreq(n_pad, 1.0 / fs)
+    # the analysis at a lower rate f_s/k (every k-th sample): the spectrum ends at the top band
+    # edge (plus the fade's fraction of a hertz), so nothing aliases, and the padded FFT is small
+    _, upper = grid.edges
+    k = max(1, int(fs // (2.0 * DECIMATION_HEADROOM * upper[-1])))
+    n_pad = ANALYSIS_PADDING * len(range(0, n_window, k))
+    f_pad = np.fft.rfftfreq(n_pad, k / fs)
     log_gains = np.zeros(grid.centres.size)
     for _ in range(MATCH_ITERATIONS):
         gain = _band_gain(f, grid, log_gains)
         signal = np.fft.irfft(spectrum * gain, n=n_fft)[:n_window] * fade
-        padded = np.fft.rfft(signal, n=n_pad) / fs
+        padded = np.fft.rfft(signal[::k], n=n_pad) * (k / fs)
         energy = band_energies(f_pad, np.abs(padded) ** 2, f_min=grid.f_min, f_max=grid.f_max)
         if not np.all(energy > 0.0):
             raise ValueError("the dynamic loads leave no energy in a band: cannot match it")
         log_gains = log_gains + 0.5 * np.log(target / energy)
+        # a band far below its neighbours may hold more of their leakage (the finite record's
+        # spectral window) than its target: the gain stops at 1/10 rather than erase the band
+        log_gains = np.clip(log_gains, -MAX_LOG_GAIN, MAX_LOG_GAIN)
     return spectrum * _band_gain(f, grid, log_gains), np.exp(log_gains)
 
 
