@@ -35,9 +35,18 @@ DIST = ROOT / "dist"
 NANOSECONDS = 1_000_000_000
 
 
+def _has_variable(fmu: Path, name: str) -> bool:
+    from fmpy import read_model_description
+
+    return any(v.name == name for v in read_model_description(str(fmu)).modelVariables)
+
+
 def build_missing(railvib_fmu: Path, building_fmu: Path, *, rebuild: bool = False) -> None:
-    """Build RailVib.fmu and Building.fmu where they are missing (all with ``rebuild``)."""
-    if rebuild or not railvib_fmu.exists():
+    """Build RailVib.fmu and Building.fmu where they are missing (all with ``rebuild``).
+
+    A RailVib.fmu built before it had ``v_ground`` is rebuilt too.
+    """
+    if rebuild or not railvib_fmu.exists() or not _has_variable(railvib_fmu, "v_ground"):
         sys.path.insert(0, str(ROOT))
         from build_fmu import build
 
