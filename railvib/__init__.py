@@ -12,6 +12,7 @@ from .models import Scenario, list_models, load_scenario, load_soil, load_track,
 from .passage import BandGrid
 from .predict import Prediction, predict
 from .pulses import ExcitationPoints
+from .signal import PassageSignal, passage_signal
 from .soil import HalfSpace, Layer, LayeredSoil
 from .support import CallableSupport, ContinuousSupport, WinklerSupport
 from .track import Beam, Coupling, Track, ballast_track, single_beam_track
@@ -36,6 +37,7 @@ __all__ = [
     "IrregularitySpectra",
     "Layer",
     "LayeredSoil",
+    "PassageSignal",
     "Prediction",
     "Scenario",
     "Track",
@@ -50,6 +52,7 @@ __all__ = [
     "load_soil",
     "load_track",
     "load_vehicle",
+    "passage_signal",
     "predict",
     "single_beam_track",
     "static_track_stiffness",
