@@ -432,8 +432,12 @@ def _monte_carlo_energies(
     return quasi_energy, scattered_energy / realisations, static_energy / realisations
 
 
-def _dynamic_loads(track, soil, vehicle, irregularities, points, transfer, grid, speed, support):
-    """Dynamic axle loads per band (N) and the energy they leave at the receivers."""
+def dynamic_transfers(track, soil, vehicle, irregularities, grid, speed, support):
+    """Per irregularity type the transfer to the rail force H (N/m) and the band amplitude (m).
+
+    Returns ``(transfers, h_t)``: ``transfers`` maps support, unevenness, stiffness, sleeper to
+    (H at the grid nodes, s_b per band); ``h_t`` is the track's force transfer H_T to the soil.
+    """
     f = grid.frequencies
     h_v, h_v_eff = _vehicle_track_transfers(vehicle, track, soil, grid, support)
     h_st = support_filter(track, soil, f, speed, support=support)
@@ -448,9 +452,20 @@ def _dynamic_loads(track, soil, vehicle, irregularities, points, transfer, grid,
         "stiffness": (h_v_eff * h_kt, bands.stiffness),
         "sleeper": (h_v_eff, bands.sleeper),
     }
+    return transfers, h_t
+
+
+def moving_point_weights(transfer, points, f, speed):
+    """G(x, f) = (dy/v_T) Σ_j h_j² |ω H_S(x, y_j, ω)|², (m/s/N)²·s, shape (n_x, n_f)."""
     omega = 2.0 * np.pi * f
     dt = points.spacing / speed
-    g = dt * np.einsum("j,xjf->xf", points.window**2, np.abs(transfer) ** 2) * omega**2
+    return dt * np.einsum("j,xjf->xf", points.window**2, np.abs(transfer) ** 2) * omega**2
+
+
+def _dynamic_loads(track, soil, vehicle, irregularities, points, transfer, grid, speed, support):
+    """Dynamic axle loads per band (N) and the energy they leave at the receivers."""
+    transfers, h_t = dynamic_transfers(track, soil, vehicle, irregularities, grid, speed, support)
+    g = moving_point_weights(transfer, points, grid.frequencies, speed)
     components = {}
     energy = np.zeros((transfer.shape[0], grid.centres.size))
     for name, (h, amplitude) in transfers.items():

@@ -104,7 +104,8 @@ from .predict import (
     _override_vehicle,
     _resolve_parts,
     _slowest_shear_wave_velocity,
-    _vehicle_track_transfers,
+    dynamic_transfers,
+    moving_point_weights,
 )
 from .pulses import (
     ExcitationPoints,
@@ -114,7 +115,6 @@ from .pulses import (
     scattered_realisations,
 )
 from .track import Track
-from .track_response import stiffness_variation_filter, support_filter, track_force_transfer
 from .vehicle import Vehicle
 
 __all__ = ["PassageSignal", "passage_signal"]
@@ -470,24 +470,12 @@ def dynamic_density(
     """
     f = grid.frequencies
     transfer = point_transfer_table(soil, np.array([x]), f, points)
-    h_v, h_v_eff = _vehicle_track_transfers(vehicle, track, track_soil, grid, support)
-    h_st = support_filter(track, track_soil, f, speed, support=support)
-    h_kt = vehicle.axle_load * stiffness_variation_filter(
-        track, track_soil, f, speed, support="winkler"
+    transfers, h_t = dynamic_transfers(
+        track, track_soil, vehicle, irregularities, grid, speed, support
     )
-    h_t = track_force_transfer(track, track_soil, f, support=support)
-    bands = irregularities.bands(grid.centres, speed)
-    omega = 2.0 * np.pi * f
-    dt = points.spacing / speed
-    g = dt * np.einsum("j,jf->f", points.window**2, np.abs(transfer[0]) ** 2) * omega**2
-    pairs = (
-        (h_v * h_st, bands.support),
-        (h_v, bands.unevenness),
-        (h_v_eff * h_kt, bands.stiffness),
-        (h_v_eff, bands.sleeper),
-    )
-    amplitudes = np.array([amplitude for _, amplitude in pairs], dtype=float)
-    responses = np.array([np.abs(h * h_t) ** 2 * g for h, _ in pairs])
+    g = moving_point_weights(transfer, points, f, speed)[0]
+    amplitudes = np.array([amplitude for _, amplitude in transfers.values()], dtype=float)
+    responses = np.array([np.abs(h * h_t) ** 2 * g for h, _ in transfers.values()])
     return amplitudes, responses
 
 
