@@ -268,27 +268,33 @@ def _label_speed(v: float) -> str:
 
 
 def _band_panel(letter, title, prediction, quantity, unit, scale, curves, **kwargs) -> Panel:
-    return Panel(
-        letter=letter,
-        title=title,
-        kind="bands",
-        frequency=np.asarray(prediction.band_centres),
-        nominal=np.asarray(prediction.nominal_centres),
-        quantity=quantity,
-        unit=unit,
-        scale=scale,
-        curves=curves,
+    return _bands(
+        letter,
+        title,
+        prediction.band_centres,
+        prediction.nominal_centres,
+        quantity,
+        unit,
+        scale,
+        curves,
         **kwargs,
     )
 
 
 def _grid_panel(letter, title, grid: BandGrid, quantity, unit, scale, curves, **kwargs) -> Panel:
+    return _bands(
+        letter, title, grid.centres, grid.nominal, quantity, unit, scale, curves, **kwargs
+    )
+
+
+def _bands(letter, title, centres, nominal, quantity, unit, scale, curves, **kwargs) -> Panel:
+    """A band-spectrum panel at the given exact and nominal band centres (Hz)."""
     return Panel(
         letter=letter,
         title=title,
         kind="bands",
-        frequency=np.asarray(grid.centres),
-        nominal=np.asarray(grid.nominal),
+        frequency=np.asarray(centres),
+        nominal=np.asarray(nominal),
         quantity=quantity,
         unit=unit,
         scale=scale,

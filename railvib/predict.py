@@ -368,11 +368,12 @@ def speed_limit(soil: object) -> float:
 
 
 def _check_subsonic(speed: float, soil: object) -> None:
-    slowest = _slowest_shear_wave_velocity(soil)
-    if speed >= speed_limit(soil):
+    limit = speed_limit(soil)
+    if speed >= limit:
         raise ValueError(
-            f"speed must lie in (0, {speed_limit(soil):g}) m/s (0.85 of the slowest shear-wave "
-            f"velocity {slowest:g} m/s: railvib models subsonic trains), got {speed!r}"
+            f"speed must lie in (0, {limit:g}) m/s ({SUBSONIC_FRACTION:g} of the slowest "
+            f"shear-wave velocity {limit / SUBSONIC_FRACTION:g} m/s: railvib models subsonic "
+            f"trains), got {speed!r}"
         )
 
 
