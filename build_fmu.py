@@ -50,12 +50,18 @@ class BuildError(RuntimeError):
     """The FMU could not be built, or the built FMU is not valid."""
 
 
-def build(destination: Path | str = DEFAULT_DESTINATION, *, validate: bool = True) -> Path:
+def build(
+    destination: Path | str = DEFAULT_DESTINATION, *, validate: bool = True, tables: bool = True
+) -> Path:
     """Build the FMU at ``destination`` (a ``.fmu`` path) and return its path.
 
     ``railvib/`` and ``models/`` are copied without caches (``__pycache__``, ``*.pyc``) into a
-    staging folder that pythonfmu bundles under ``resources/``. With ``validate`` the model
-    description is checked with ``fmpy.validation.validate_fmu``; any problem is a BuildError.
+    staging folder that pythonfmu bundles under ``resources/``. With ``tables`` the bundled
+    scenarios' soil tables are brought up to date (:func:`prepare_tables`) and bundled in
+    ``models/tables/`` (about 19 MB: the FMU starts without computing them); without, they are
+    left out (an FMU of about 1.4 MB that computes them at its first prediction). With
+    ``validate`` the model description is checked with ``fmpy.validation.validate_fmu``; any
+    problem is a BuildError.
     """
     from pythonfmu.builder import FmuBuilder
 
@@ -68,6 +74,9 @@ def build(destination: Path | str = DEFAULT_DESTINATION, *, validate: bool = Tru
         if path not in sys.path:
             sys.path.insert(0, path)
     pythonfmu_version = _pythonfmu_version()
+    if tables:
+        prepare_tables()
+    left_out = ("__pycache__", "*.pyc") if tables else ("__pycache__", "*.pyc", "tables")
     with tempfile.TemporaryDirectory(prefix="railvib_fmu_build_") as staging:
         staging = Path(staging)
         project_files = []
@@ -75,7 +84,7 @@ def build(destination: Path | str = DEFAULT_DESTINATION, *, validate: bool = Tru
             if not folder.is_dir():
                 raise BuildError(f"{folder} is missing: it must be bundled in the FMU")
             target = staging / folder.name
-            shutil.copytree(folder, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+            shutil.copytree(folder, target, ignore=shutil.ignore_patterns(*left_out))
             project_files.append(target)
         project_files.extend(HELPERS)
         info = staging / BUILD_INFO
@@ -92,6 +101,35 @@ def build(destination: Path | str = DEFAULT_DESTINATION, *, validate: bool = Tru
         if problems:
             raise BuildError(f"{built} is not a valid FMU:\n" + "\n".join(problems))
     return built
+
+
+def prepare_tables(models: Path = ROOT / "models") -> list[Path]:
+    """Write ``models/tables/<scenario>.npz`` for every scenario of ``models`` unless up to date.
+
+    Each holds the soil tables of a prediction at the FMU's default train speed and at the
+    FMU's default distance and the scenario's distances, and of the passage signal at the
+    default distance (:mod:`railvib._scenario_tables`). The FMU bundles them with ``models/``
+    and the library loads them with the scenario, so neither computes them at start-up. Returns
+    the files (re)written.
+    """
+    from railvib_fmu_spec import DEFAULT_DISTANCE, DEFAULT_SPEED, SIGNAL_SAMPLING_RATE
+
+    from railvib._scenario_tables import write_scenario_tables
+    from railvib.models import list_models, load_scenario, using_models
+
+    written = []
+    with using_models(models):
+        for name in sorted(list_models()["scenarios"]):
+            distances = dict.fromkeys((DEFAULT_DISTANCE, *load_scenario(name).distances))
+            path, changed = write_scenario_tables(
+                name,
+                speed=DEFAULT_SPEED,
+                distances=list(distances),
+                sampling_rate=SIGNAL_SAMPLING_RATE,
+            )
+            if changed:
+                written.append(path)
+    return written
 
 
 #: The build's identity, beside the slave in resources/ (read by railvib_fmu.py).
@@ -211,6 +249,12 @@ def _parser() -> argparse.ArgumentParser:
         help=f"where to write the FMU (default {DEFAULT_DESTINATION.relative_to(ROOT)})",
     )
     parser.add_argument("--no-validate", action="store_true", help="skip fmpy's validation")
+    parser.add_argument(
+        "--no-tables",
+        action="store_true",
+        help="leave the precomputed soil tables out (a 1.4 MB FMU instead of about 20 MB, whose "
+        "first prediction computes them: seconds longer)",
+    )
     parser.add_argument("--run", action="store_true", help="simulate the built FMU (fmpy)")
     parser.add_argument(
         "--host-env",
@@ -239,6 +283,14 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _cross_check_without_tables(arguments) -> int:
+    """The cross-check submission, with an FMU built without tables: the FMI cross-check
+    repository takes FMUs of at most 10 MB (its results equal those with tables, bit for bit)."""
+    with tempfile.TemporaryDirectory(prefix="railvib_cross_check_") as folder:
+        fmu = build(Path(folder) / "RailVib.fmu", validate=not arguments.no_validate, tables=False)
+        return cross_check(fmu, arguments.cross_check)
+
+
 def main(argv: list[str] | None = None) -> int:
     arguments = _parser().parse_args(argv)
     if arguments.host_env:
@@ -252,13 +304,15 @@ def main(argv: list[str] | None = None) -> int:
             print(f"export {name}={shlex.quote(value)}")
         return 0
     try:
-        fmu = build(arguments.dest, validate=not arguments.no_validate)
+        fmu = build(
+            arguments.dest, validate=not arguments.no_validate, tables=not arguments.no_tables
+        )
     except BuildError as error:
         print(f"build_fmu: {error}", file=sys.stderr)
         return 1
     print(f"built {fmu}", flush=True)
     if arguments.cross_check is not None:
-        status = cross_check(fmu, arguments.cross_check)
+        status = _cross_check_without_tables(arguments)
         if status or not arguments.run:
             return status
     if not arguments.run:

@@ -131,21 +131,37 @@ def guarded_string_setter(set_strings, refuse):
     return set_string
 
 
+#: The shells around railvib's engine (command line, figures, plots, Dask sweeps): the FMU never
+#: runs them, and importing them would cost a host matplotlib and dask at every start.
+SHELL_MODULES = ("cli", "figures", "plotting", "_sweep_cli", "_sweep_fmu", "assess._cli")
+
+
 def import_everything(package) -> list[str]:
-    """Import every submodule of ``package`` now; the names skipped for a missing extra.
+    """Import every submodule of ``package`` now but the shells; the names skipped.
 
     An FMU may be unzipped into a folder that the host deletes while the imported modules live
-    on: nothing may be imported from it later. Modules that need an optional package
-    (matplotlib for the figures) are skipped: the FMU does not use them.
+    on: nothing may be imported from it later. The shell modules (:data:`SHELL_MODULES`, with
+    their submodules) and modules that need a missing optional package are skipped: the FMU
+    does not use them.
     """
+    shells = {f"{package.__name__}.{name}" for name in SHELL_MODULES}
     skipped = []
-    for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
-        try:
-            importlib.import_module(info.name)
-        except ImportError as error:
-            if error.name is None or error.name.partition(".")[0] == package.__name__:
-                raise
-            skipped.append(info.name)
+    pending = [package]
+    while pending:
+        parent = pending.pop()
+        for info in pkgutil.iter_modules(parent.__path__, parent.__name__ + "."):
+            if info.name in shells:
+                skipped.append(info.name)
+                continue
+            try:
+                module = importlib.import_module(info.name)
+            except ImportError as error:
+                if error.name is None or error.name.partition(".")[0] == package.__name__:
+                    raise
+                skipped.append(info.name)
+                continue
+            if info.ispkg:
+                pending.append(module)
     return skipped
 
 

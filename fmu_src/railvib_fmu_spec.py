@@ -23,6 +23,8 @@ N_BANDS = 25
 
 #: Default train speed: 160 km/h.
 DEFAULT_SPEED = 160.0 / 3.6
+#: Start value of ``distance``, m.
+DEFAULT_DISTANCE = 10.0
 
 #: Longest String parameter value accepted, characters (a scenario name).
 STRING_LIMIT = 256
@@ -149,7 +151,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter(
         "distance",
         "Real",
-        10.0,
+        DEFAULT_DISTANCE,
         "Distance x of the receiver from the track centre line",
         unit="m",
         low=1.0,

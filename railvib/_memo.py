@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import threading
+import zipfile
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from pathlib import Path
@@ -38,6 +39,7 @@ OBJECT_BYTES = 1024
 #: Default bound of the process-wide cache, bytes.
 DEFAULT_MAX_BYTES = 1e9
 _KEY_PREFIX = "k_"
+_VERSION = "version"
 
 
 def _arrays(value: Any):
@@ -169,32 +171,70 @@ class Cache:
             "misses": self.misses,
         }
 
-    def save(self, path: str | Path) -> Path:
+    def save(
+        self, path: str | Path, *, kinds: tuple[str, ...] | None = None, version: str = ""
+    ) -> Path:
         """Write the stored arrays with string keys (the soil's tables) to the ``.npz`` file
-        ``path``; returns the path."""
+        ``path``, atomically; returns the path.
+
+        Parameters
+        ----------
+        path : str or Path
+            Target file, ending in ``.npz``.
+        kinds : tuple of str, optional
+            Only the keys ``"<kind>-..."`` of these kinds (default: every string key).
+        version : str
+            Stored with the tables; :meth:`load` with another ``version`` loads nothing.
+
+        The file's bytes depend only on the stored arrays and ``version`` (no time stamps),
+        so equal tables give equal files.
+        """
+        from ._files import write_atomically
+
         path = Path(path)
         if path.suffix != ".npz":
             raise ValueError(f"path must end in .npz, got {str(path)!r}")
-        arrays = {
-            _KEY_PREFIX + key: value
-            for key, (value, _) in self._entries.items()
-            if isinstance(key, str) and isinstance(value, np.ndarray)
-        }
-        np.savez_compressed(path, **arrays)
-        return path
+        with self._lock:
+            arrays = {
+                _KEY_PREFIX + key: value
+                for key, (value, _) in self._entries.items()
+                if isinstance(key, str)
+                and isinstance(value, np.ndarray)
+                and (kinds is None or key.partition("-")[0] in kinds)
+            }
+        arrays[_VERSION] = np.array(version)
+        return write_atomically(path, lambda stream: _write_npz(stream, arrays))
 
-    def load(self, path: str | Path) -> int:
-        """Add the results of an ``.npz`` file written by :meth:`save`; returns their number."""
+    def load(self, path: str | Path, *, version: str | None = None) -> int:
+        """Add the results of an ``.npz`` file written by :meth:`save`; returns their number.
+
+        With ``version``, a file saved with another version adds nothing (returns 0).
+        """
         path = Path(path)
         if not path.is_file():
             raise ValueError(f"path must name an existing .npz file, got {str(path)!r}")
         count = 0
-        with np.load(path, allow_pickle=False) as data:
-            for name in data.files:
-                if name.startswith(_KEY_PREFIX):
-                    self._store(name[len(_KEY_PREFIX) :], np.array(data[name]))
-                    count += 1
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                saved = str(data[_VERSION]) if _VERSION in data.files else ""
+                if version is not None and saved != version:
+                    return 0
+                for name in data.files:
+                    if name.startswith(_KEY_PREFIX):
+                        self._store(name[len(_KEY_PREFIX) :], np.array(data[name]))
+                        count += 1
+        except (OSError, ValueError, zipfile.BadZipFile) as error:
+            raise ValueError(f"{path}: not a table file written by railvib ({error})") from None
         return count
+
+
+def _write_npz(stream, arrays: dict[str, np.ndarray]) -> None:
+    """An uncompressed ``.npz`` of ``arrays`` in sorted order with a fixed time stamp."""
+    with zipfile.ZipFile(stream, "w", compression=zipfile.ZIP_STORED) as archive:
+        for name in sorted(arrays):
+            info = zipfile.ZipInfo(name + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with archive.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asarray(arrays[name]))
 
 
 def _is_object(value: Any) -> bool:

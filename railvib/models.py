@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ._memo import CACHE
+from ._scenario_tables import load_scenario_tables
 from ._tables import (
     _arguments,
     _call,
@@ -385,7 +386,10 @@ def load_scenario(name: str) -> Scenario:
     """Load the scenario ``models/scenarios/<name>.toml`` with the models it refers to.
 
     The result is memoised per scenario file and the contents of every file it was built from:
-    loading again returns the same (immutable) object until one of those files changes.
+    loading again returns the same (immutable) object until one of those files changes. The
+    scenario's precomputed soil tables (``models/tables/<name>.npz``, written by
+    ``build_fmu.py``; see :mod:`railvib._scenario_tables`) are added to railvib's cache if they
+    exist and were made by this soil code.
 
     Parameters
     ----------
@@ -411,6 +415,7 @@ def load_scenario(name: str) -> Scenario:
     reader = _Reader()
     scenario = _scenario(reader(path), path, reader)
     CACHE.put(key, (tuple(reader.contents.items()), scenario))
+    load_scenario_tables(path)
     return scenario
 
 

@@ -151,10 +151,11 @@ def runner_arguments(fmu: Path, start_values: dict, *, stop_time: float = 1.0) -
     return arguments
 
 
-def build_fmu(destination: Path) -> Path:
-    """Build the FMU at ``destination`` with ``build_fmu.py`` in a separate process."""
+def build_fmu(destination: Path, *options: str) -> Path:
+    """Build the FMU at ``destination`` with ``build_fmu.py`` (and ``options``) in a separate
+    process."""
     completed = subprocess.run(
-        [sys.executable, str(BUILD_SCRIPT), "--dest", str(destination)],
+        [sys.executable, str(BUILD_SCRIPT), "--dest", str(destination), *options],
         cwd=ROOT,
         capture_output=True,
         text=True,

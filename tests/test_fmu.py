@@ -607,7 +607,13 @@ def test_cross_check_submission_is_valid_and_reproduced(fmu, tmp_path):
     sys.path.insert(0, str(ROOT / "fmu_src"))
     from railvib_fmu_crosscheck import check_submission, write_submission
 
-    model = write_submission(fmu, tmp_path, version=railvib.__version__)
+    # the FMU as shipped, with its tables, is over the cross-check repository's 10 MB limit
+    oversized = write_submission(fmu, tmp_path / "with_tables", version=railvib.__version__)
+    assert [p for p in check_submission(oversized) if "larger than 10 MB" in p]
+    # so the submission's FMU is built without them (build_fmu.py --cross-check does this)
+    lean = build_fmu(tmp_path / "lean" / "RailVib.fmu", "--no-tables")
+    assert lean.stat().st_size < 0.2 * fmu.stat().st_size
+    model = write_submission(lean, tmp_path, version=railvib.__version__)
     assert model.relative_to(tmp_path).parts[:3] == ("fmus", "2.0", "cs")
     names = {p.name for p in model.iterdir()}
     assert names == {"RailVib.fmu", "RailVib_ref.csv", "RailVib_ref.opt", "ReadMe.md"}

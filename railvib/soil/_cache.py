@@ -4,7 +4,8 @@ Every expensive soil result (point-load transfer tables, strip-compliance tables
 fundamental-mode velocities of a layered soil) is stored in :data:`transfer_cache` (the one
 process-wide cache, bounded in bytes) under a key made of what determines it: the kind of
 result, the soil (its frozen dataclass ``repr``, exact for floats), the quadrature settings,
-extra scalars (such as the width) and the bytes of the input arrays (distances, frequencies).
+extra scalars (such as the width), the bytes of the input arrays (distances, frequencies) and
+the version of the soil code (:data:`railvib.soil._store.CODE_VERSION`).
 Equal inputs therefore give the same key in every process, which is what makes saving and
 loading (``transfer_cache.save``/``load``, ``.npz``) meaningful.
 """
@@ -16,11 +17,14 @@ import hashlib
 import numpy as np
 
 from .._memo import CACHE, Cache
+from ._store import CODE_VERSION
 
 
 def cache_key(kind: str, *parts: object) -> str:
-    """A stable key: SHA-256 over ``kind`` and the parts (arrays by dtype, shape and bytes)."""
+    """A stable key: SHA-256 over ``kind``, the soil code's version and the parts (arrays by
+    dtype, shape and bytes)."""
     digest = hashlib.sha256(kind.encode())
+    digest.update(CODE_VERSION.encode())
     for part in parts:
         if isinstance(part, np.ndarray):
             array = np.ascontiguousarray(part)
