@@ -43,8 +43,11 @@ from .soil import point_transfer_table  # noqa: F401 - its former home; a soil q
 
 #: ξ x beyond which the quasi-static response is below e^{-60} of its static value and set to 0
 _EVANESCENT_LIMIT = 60.0
-#: Gauss–Legendre panels (6 nodes) of the moving-load integral on ξ_x/ξ in (0, 16)
+#: Gauss–Legendre panels (6 nodes) of the moving-load integral on ξ_x/ξ in (0, 16) at ξ x = 60
 _MOVING_LOAD_PANELS = 320
+#: The panel counts used: each frequency gets the fewest that keep 12 nodes per period of
+#: cos(ξ_x x) at its largest ξ x (320 at ξ x = 60, 40 for ξ x up to 7.5)
+_MOVING_LOAD_RULES = (40, 80, 160, 320)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -165,10 +168,12 @@ def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np
 
     Accuracy: the asymptote A/κ of H_zz (A = κ H_zz at κ = 1e4·max(ξ, ω/100 m/s); for the top
     layer A = (1 − ν)/G*) is integrated in closed form, (A/π) K_0(ξ x); the remainder, smaller
-    by (v_T / v_S)² and decaying like κ⁻³, is integrated by Gauss–Legendre panels on
-    ξ_x / ξ in (0, 16) (6 nodes per panel, 320 panels: 12 nodes per period of cos(ξ_x x) at the
-    largest ξ x = 60), relative error below 1e-6 (tests compare with 4× refinement and with the
-    spatial sum of point-load transfer functions). Where ξ x > 60 the result is set to 0 (below
+    by (v_T / v_S)² and decaying like κ⁻³ (smooth: κ ≥ ξ exceeds every
+    wavenumber of a subsonic soil) is integrated by Gauss–Legendre panels on ξ_x / ξ in (0, 16)
+    (6 nodes per panel; per frequency the fewest of 40, 80, 160 or 320 panels that give 12
+    nodes per period of cos(ξ_x x) at its largest ξ x, 320 at ξ x = 60), relative error below
+    1e-6 (tests/test_pulses.py compares with 4× refinement and with the Fourier transform along
+    the track of the point-load transfer function). Where ξ x > 60 the result is set to 0 (below
     e^{−60} of the static value).
 
     Parameters
@@ -191,26 +196,38 @@ def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np
     f = as_real_array("f", f, unit="Hz", low=0.0, low_open=True).ravel()
     speed = check_positive("speed", speed, unit="m/s")
     result = np.zeros((x.size, f.size), dtype=complex)
-    live = 2.0 * np.pi * f * x.min() / speed < _EVANESCENT_LIMIT
-    if not np.any(live):
-        return result
-    f_live = f[live]
-    xi = 2.0 * np.pi * f_live / speed
-    s, w = _panel_rule(16.0, _MOVING_LOAD_PANELS, 6)
+    xi = 2.0 * np.pi * f / speed
+    live = xi * x.min() < _EVANESCENT_LIMIT
+    # panels that give 12 nodes per period of cos(ξ_x x) at the largest ξ x of each frequency
+    needed = _MOVING_LOAD_PANELS * np.minimum(xi * x.max(), _EVANESCENT_LIMIT) / _EVANESCENT_LIMIT
+    fewer = 0
+    for panels in _MOVING_LOAD_RULES:
+        block = live & (needed > fewer) & (needed <= panels)
+        fewer = panels
+        if np.any(block):
+            result[:, block] = _moving_load_block(soil, x, f[block], speed, panels)
+    return result / speed
+
+
+def _moving_load_block(
+    soil: object, x: np.ndarray, f: np.ndarray, speed: float, panels: int
+) -> np.ndarray:
+    """v_T times :func:`moving_load_transfer` at frequencies ``f`` with ``panels`` panels."""
+    result = np.zeros((x.size, f.size), dtype=complex)
+    xi = 2.0 * np.pi * f / speed
+    s, w = _panel_rule(16.0, panels, 6)
     kappa = xi[:, None] * np.sqrt(s[None, :] ** 2 + 1.0)
-    compliance = soil.surface_compliance(kappa, f_live[:, None])
-    big = 1e4 * np.maximum(xi, 2.0 * np.pi * f_live / 100.0)
-    asymptote = big * soil.surface_compliance(big, f_live)
+    compliance = soil.surface_compliance(kappa, f[:, None])
+    big = 1e4 * np.maximum(xi, 2.0 * np.pi * f / 100.0)
+    asymptote = big * soil.surface_compliance(big, f)
     remainder = (compliance - asymptote[:, None] / kappa) * w
-    columns = np.nonzero(live)[0]
     for i, distance in enumerate(x):
         arg = xi * distance
         near = arg < _EVANESCENT_LIMIT
         oscillation = np.cos(arg[near, None] * s[None, :])
         integral = xi[near] * np.sum(remainder[near] * oscillation, axis=1)
-        value = (asymptote[near] * special.k0(arg[near]) + integral) / np.pi
-        result[i, columns[near]] = value
-    return result / speed
+        result[i, near] = (asymptote[near] * special.k0(arg[near]) + integral) / np.pi
+    return result
 
 
 def _panel_rule(extent: float, panels: int, nodes: int) -> tuple[np.ndarray, np.ndarray]:

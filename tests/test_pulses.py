@@ -117,3 +117,51 @@ def test_filter_table_interpolates_the_filter():
     interpolated = table.interpolate(rand, slice(None))
     exact = h(f[:, None, None], 1.0 + 0.5 * rand[None, :, :])
     assert np.max(np.abs(interpolated - exact)) < 2e-5
+
+
+# ----------------------------------------------------------------------------------------------
+# The moving load's quasi-static transfer (formula of Ĥ_S / v_T): its quadrature
+# ----------------------------------------------------------------------------------------------
+def _moving(soil, x, f, speed, monkeypatch=None, rules=None):
+    import railvib.pulses as pulses
+
+    if rules is not None:
+        monkeypatch.setattr(pulses, "_MOVING_LOAD_RULES", rules)
+    return pulses.moving_load_transfer.__wrapped__(soil, x, f, speed)  # not from the cache
+
+
+@pytest.mark.parametrize("speed", [30.0, 60.0])
+def test_moving_load_transfer_converges_under_4x_refinement(speed, monkeypatch):
+    from railvib.soil import HalfSpace, Layer, LayeredSoil
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=4.0, shear_wave_velocity=180.0),),
+        halfspace=HalfSpace(shear_wave_velocity=400.0),
+    )
+    x = np.array([3.0, 10.0, 30.0])
+    f = np.geomspace(1.0, 250.0, 60)
+    adaptive = _moving(soil, x, f, speed)
+    fine = _moving(soil, x, f, speed, monkeypatch, rules=(1280,))  # every frequency 4x finer
+    live = np.abs(fine) > 1e-12 * np.abs(fine).max()
+    assert np.count_nonzero(live) > 60
+    assert np.max(np.abs(adaptive[live] / fine[live] - 1.0)) < 1e-6
+    assert np.all(adaptive[~live] == 0.0)
+
+
+def test_moving_load_transfer_is_the_track_fourier_transform_of_the_point_load():
+    """Ĥ_S(x, ξ) = ∫ H_S(sqrt(x² + y²)) e^{−iξy} dy, here by the trapezoidal rule over y with
+    a smooth window (the integrand decays and oscillates: the window's error is negligible)."""
+    from railvib.soil import HalfSpace
+
+    soil = HalfSpace(shear_wave_velocity=200.0)
+    x, speed = 5.0, 60.0
+    f = np.array([4.0, 8.0])
+    xi = 2.0 * np.pi * f / speed
+    y = np.arange(0.0, 1500.0, 0.1)
+    transfer = soil.point_load_transfer(np.sqrt(x**2 + y[:, None] ** 2), f[None, :])
+    window = np.where(y < 1000.0, 1.0, np.cos(0.5 * np.pi * (y - 1000.0) / 500.0) ** 2)
+    weights = np.full(y.shape, 0.1)
+    weights[0] = 0.05  # the even integrand: 2 ∫_0^∞, trapezoidal
+    spatial = 2.0 * np.sum((weights * window)[:, None] * transfer * np.cos(xi * y[:, None]), 0)
+    model = _moving(soil, np.array([x]), f, speed)[0] * speed
+    np.testing.assert_allclose(model, spatial, rtol=2e-3)

@@ -286,3 +286,20 @@ def _fake_run(distributed_module, client, plan, report):
     ones = np.ones(len(plan.band_centres))
     names = [n for n, _ in COLUMNS] + [LOAD_COLUMN]
     return {case.index: ({n: ones for n in names}, None) for case in plan.cases}
+
+
+def test_local_workers_keep_glibcs_adaptive_allocator(monkeypatch):
+    """Dask would start them with MALLOC_TRIM_THRESHOLD_=65536 (a fixed mmap threshold, 1.7x
+    slower cold predictions); railvib's local cluster leaves it unset, and keeps a user's."""
+    import os
+
+    from railvib.sweep import _client
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    with _client(distributed, 1, None) as client:
+        seen = client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
+    assert list(seen.values()) == [None]
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "1048576")
+    with _client(distributed, 1, None) as client:
+        seen = client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
+    assert list(seen.values()) == ["1048576"]
