@@ -5,6 +5,8 @@
 Builds the FMU (unless ``--fmu`` names one) and measures, each part in a fresh Python process
 (so that the first instantiation pays for importing numpy, scipy and railvib, as in a host):
 
+- a fresh process's first step: from the start of the script (before fmpy and numpy are
+  imported) to the end of the first fmi2DoStep, per scenario;
 - load (read the model description, extract) + instantiate + initialise, per scenario: the
   first instance of the process (imports, cold caches), one at another distance (railvib's
   caches warm, a new prediction), one with the first values again (the FMU's process cache);
@@ -23,6 +25,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+_STARTED = time.perf_counter()  # a fresh process's first step is timed from here (stdlib only)
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
@@ -52,6 +56,9 @@ def measure_start(fmu: Path, scenario: str) -> dict:
             assert not slave.errors(), slave.errors()
             timings[f"{label}_instantiate_s"] = instantiated - started
             timings[f"{label}_initialise_s"] = initialised - instantiated
+            if label == "first":
+                assert slave.step(0.01) == 0, slave.errors()
+                timings["first_step_since_start_s"] = time.perf_counter() - _STARTED
             if label != "same_again":
                 slave.free()
         steps = []
@@ -118,6 +125,10 @@ def main(argv: list[str] | None = None) -> int:
                 f"{t['other_distance_initialise_s']:.2f} s, the first values again "
                 f"{t['same_again_instantiate_s'] * 1e3:.1f} ms + "
                 f"{t['same_again_initialise_s'] * 1e3:.1f} ms"
+            )
+            print(
+                f"{scenario}: fresh process to the end of the first step (imports, extraction, "
+                f"instantiate, initialise, doStep): {t['first_step_since_start_s']:.2f} s"
             )
             print(
                 f"{scenario}: step without change {t['step_no_change_s'] * 1e6:.1f} µs, step "

@@ -7,14 +7,17 @@ Every case runs in this process: "cold" cases empty railvib's in-memory cache fi
 (``railvib.clear_caches()``: soil tables, derived quantities, whole predictions), "warm" cases
 repeat a call whose transfer functions are cached but whose whole result is not (it is dropped
 before each repetition); "cached result" is a repeated call answered from the cache.
-Times are medians over repetitions; peak memory is the tracemalloc peak of the case (numpy
-reports its buffers to tracemalloc). The FMU cases run the FMU benchmark (benchmarks/bench_fmu.py)
-in fresh processes and are skipped with --no-fmu. Targets (issue 7, this 2-core machine): warm
-predict site W < 1 s, cold < 10 s, layered soil 6 × 500 < 5 s, FMU step without change < 50 µs,
-peak memory < 1 GB. Issue 13: cold predict on a new layered soil (3 distances) < 3 s, on a new
-half-space < 2 s, site W cold peak memory <= 500 MB; the 24-case site-W sweep (4 speeds × 3
-distances × 2 scatters) on 2 local Dask workers < 60 s including their start-up and >= 1.6x
-faster than on 1 (--no-sweep skips it; --only-issue-13 runs only these cases).
+Times are medians over repetitions; peak memory is the tracemalloc peak of one more, untimed
+run of the case (numpy reports its buffers to tracemalloc). The FMU cases run the FMU benchmark
+(benchmarks/bench_fmu.py) in fresh processes and are skipped with --no-fmu.
+
+Targets (issue 7, this 2-core machine): warm predict site W < 1 s, cold < 10 s, layered soil
+6 × 500 < 5 s, FMU step without change < 50 µs, peak memory < 1 GB. Issue 13: cold predict on a
+new layered soil (3 distances) < 3 s, on a new half-space < 2 s, site W cold peak memory
+<= 500 MB; a fresh process's first FMU step < 4 s (site W), < 3 s (standard); a train_speed
+change < 0.3 s; the 24-case site-W sweep (4 speeds × 3 distances × 2 scatters) on 2 local Dask
+workers < 60 s including their start-up and >= 1.6x faster than on 1 (--no-sweep skips it;
+--only-issue-13 runs only the cold-soil and sweep cases).
 """
 
 from __future__ import annotations
@@ -49,20 +52,27 @@ def clear_caches() -> None:
 
 
 def measure(function: Callable[[], object], *, repeats: int, cold: bool) -> tuple[float, float]:
-    """Median wall time (s) and peak traced memory (MB) of ``function``."""
-    times = []
-    peak = 0.0
-    for _ in range(repeats):
+    """Median wall time (s) of ``function`` over ``repeats`` runs, and its peak traced memory
+    (MB) in one more run: tracemalloc slows numpy's allocations (a cold layered-soil prediction
+    by about 15 %), so no timed run is traced."""
+
+    def prepare() -> None:
         if cold:
             clear_caches()
         else:
             forget_results()  # warm: the tables are cached, the whole result is computed
-        tracemalloc.start()
+
+    times = []
+    for _ in range(repeats):
+        prepare()
         started = time.perf_counter()
         function()
         times.append(time.perf_counter() - started)
-        peak = max(peak, tracemalloc.get_traced_memory()[1] / 1e6)
-        tracemalloc.stop()
+    prepare()
+    tracemalloc.start()
+    function()
+    peak = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.stop()
     return statistics.median(times), peak
 
 
@@ -278,18 +288,20 @@ SWEEP = {
 
 def sweep_cases() -> None:
     """The 24-case site-W sweep on 1 and 2 local Dask workers (start-up included), its
-    agreement with railvib.predict case by case, and the warm cost of a case in-process."""
+    agreement with railvib.predict case by case, and the warm cost of a case in-process; then
+    the same sweep with Monte-Carlo cases (100 realisations each), where the cases hold the
+    work. The workers start with the bundled scenario's tables (models/tables, brought up to
+    date here as build_fmu.py does)."""
     import importlib.util
 
     if importlib.util.find_spec("distributed") is None:
         print("  (sweep cases skipped: dask.distributed is not installed)")
         return
-    times = {}
-    results = {}
-    for workers in (1, 2):
-        started = time.perf_counter()
-        results[workers] = railvib.sweep(**SWEEP, workers=workers)
-        times[workers] = time.perf_counter() - started
+    sys.path.insert(0, str(ROOT / "fmu_src"))
+    from build_fmu import prepare_tables
+
+    prepare_tables()
+    times, results = _sweep_times(SWEEP)
     scenario = load_scenario("site_w")
     clear_caches()
     deviation, worst = 0.0, None
@@ -314,15 +326,34 @@ def sweep_cases() -> None:
     failures = len(results[1].failures) + len(results[2].failures)
     accuracy = f"vs predict: {deviation:.1e}, {failures} failed"
     row("sweep site W, 24 cases, 1 local worker (start-up incl.)", times[1], 0.0, accuracy)
-    speed_up = times[1] / times[2]
     row(
         "sweep site W, 24 cases, 2 local workers (start-up incl.)",
         times[2],
         0.0,
-        f"speed-up {speed_up:.2f}x (target < 60 s, >= 1.6x)",
+        f"speed-up {times[1] / times[2]:.2f}x (target < 60 s, >= 1.6x)",
     )
     warm = statistics.median(per_case[1:])
     row("predict, one sweep case in-process, warm (median of 23)", warm, 0.0, "")
+    times, results = _sweep_times({**SWEEP, "method": "monte-carlo", "realisations": 100})
+    failures = len(results[1].failures) + len(results[2].failures)
+    row("sweep site W, 24 Monte-Carlo cases (100 real.), 1 worker", times[1], 0.0, "")
+    row(
+        "sweep site W, 24 Monte-Carlo cases (100 real.), 2 workers",
+        times[2],
+        0.0,
+        f"speed-up {times[1] / times[2]:.2f}x, {failures} failed",
+    )
+
+
+def _sweep_times(arguments: dict) -> tuple[dict, dict]:
+    """Wall times (s, cluster start-up and shut-down included) and results on 1 and 2 local
+    workers."""
+    times, results = {}, {}
+    for workers in (1, 2):
+        started = time.perf_counter()
+        results[workers] = railvib.sweep(**arguments, workers=workers, progress=False)
+        times[workers] = time.perf_counter() - started
+    return times, results
 
 
 def fmu_cases() -> None:
