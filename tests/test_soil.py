@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from reference import soil_analytic as ref
 
+import railvib
 from railvib.soil import HalfSpace, Layer, LayeredSoil, Quadrature
 from railvib.soil._layered import layered_stiffness
 
@@ -331,3 +332,27 @@ def test_dispersion_approximation_holds_at_low_and_high_frequencies(figure_a1):
     # misses the amplification of the slow fundamental mode; the approximation is lower there
     middle = (f > 8.0) & (f < 15.0)
     assert np.all(ratio[:, middle] < 1.0)
+
+
+def test_point_load_tables_of_nearby_distance_sets_share_their_grid():
+    """Tables for distance sets whose largest distances round to the same 2^(k/4) m share the
+    distance-independent part of the integral; a value does not depend on the set it is
+    computed in beyond the quadrature's accuracy (1e-5)."""
+    from railvib._memo import CACHE
+    from railvib.soil._hankel import snapped_radius
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=6.0, shear_wave_velocity=210.0),),
+        halfspace=HalfSpace(shear_wave_velocity=500.0),
+    )
+    f = np.linspace(2.0, 120.0, 40)
+    assert snapped_radius(21.0) == snapped_radius(22.5) == 2.0**4.5
+    assert snapped_radius(16.0) == 16.0
+    railvib.clear_caches()
+    together = soil.point_load_transfer(np.array([3.0, 21.0])[:, None], f[None, :])
+    alone = soil.point_load_transfer(np.array([[22.5], [21.0]]), f[None, :])
+    grids = [k for k in CACHE._entries if isinstance(k, str) and k.startswith("point_integr")]
+    assert len(grids) == 1
+    np.testing.assert_allclose(alone[1], together[1], rtol=1e-12)  # same grid: same numbers
+    other = soil.point_load_transfer(np.array([[21.0], [40.0]]), f[None, :])  # another grid
+    assert np.max(np.abs(other[0] / together[1] - 1.0)) < 1e-5

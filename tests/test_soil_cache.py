@@ -39,8 +39,12 @@ def test_save_and_load_round_trip(tmp_path):
     path = transfer_cache.save(tmp_path / "soil.npz")
     fresh = TransferCache()
     # the one cache also holds derived quantities and predictions: only the soil's tables
-    # (string keys, arrays) are saved
-    soil_tables = [k for k in transfer_cache._entries if isinstance(k, str)]
+    # (string keys, arrays) are saved; the point-load integrands (a tuple) are not
+    soil_tables = [
+        k
+        for k, (v, _) in transfer_cache._entries.items()
+        if isinstance(k, str) and isinstance(v, np.ndarray)
+    ]
     assert fresh.load(path) == len(soil_tables) == len(fresh)
     key = cache_key("point_load", soil, DEFAULT_QUADRATURE, r, f)
     assert key in fresh

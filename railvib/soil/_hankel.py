@@ -10,7 +10,8 @@ Method
    t(ξ) = asinh(ξ/ξ_c)/ε + ξ/Δ, nodes at t = 0, 1, 2, …, weights dξ/dt, ξ_c a quarter of the
    smallest wavenumber ω_min/v_P,max. The step is thus ε·ξ (relative) at small ξ, where the
    poles and branch points of low frequencies lie, and at most Δ = 2π/(n_J r_max) (n_J = 4
-   nodes per period of J₀ at the largest distance) at large ξ. The integrand is analytic in a
+   nodes per period of J₀ at the largest distance, rounded up to 2^(k/4) m so that nearby
+   distance sets share the grid) at large ξ. The integrand is analytic in a
    strip about the real axis whose width is set by the damping (poles and branch points lie
    about D·ξ below the axis), so the trapezoidal rule converges like exp(−2πD/ε); ε = D/3 (at
    most 1 %; for a half-space, whose pole is subtracted, D is taken as at least 0.0075) gives
@@ -18,7 +19,9 @@ Method
    algebraically (about ε^1.5; D = 0 reaches 1e-4). The remainder is tapered off smoothly
    (C^∞ window) between ½ and 1 of ξ_max(ω) = max(12 ω/v_S,min, 20/h_top).
 3. With one grid, the integral for all distances and frequencies is one product
-   J₀(r ξᵀ) · (weights · ξ · remainder): no loop over (r, f) pairs.
+   J₀(r ξᵀ) · (weights · ξ · remainder): no loop over (r, f) pairs. The second factor does not
+   depend on the distances and is cached per soil, frequencies and grid: a table for another
+   distance set on the same grid costs only the Bessel functions and the product.
 
 Accuracy reached with the default settings (tests/test_soil.py, benchmarks/bench_soil.py):
 relative change below 1e-5 (median 1e-9) when every step is halved and the cut-off doubled,
@@ -73,21 +76,52 @@ def relative_step(model: SpectralModel, settings: Quadrature) -> float:
     return min(settings.max_relative_step, damping / settings.points_per_width)
 
 
-def point_load_table(model: SpectralModel, r: np.ndarray, settings: Quadrature) -> np.ndarray:
-    """H_S(r, ω) for every distance ``r`` (m, 1-D) and every model frequency, m/N."""
-    r = np.asarray(r, dtype=float)
+def snapped_radius(r_max: float) -> float:
+    """``r_max`` rounded up to 2^(k/4) m: the distance a point-load grid is made for, so that
+    tables of nearby distance sets share one grid (at most 19 % finer than they need)."""
+    return float(2.0 ** (np.ceil(4.0 * np.log2(r_max) - 1e-9) / 4.0))
+
+
+def remainder_integrands(
+    model: SpectralModel, settings: Quadrature, r_max: float
+) -> tuple[np.ndarray, tuple[tuple[np.ndarray, np.ndarray], ...]]:
+    """The wavenumber grid for distances up to ``r_max`` (m) and, per chunk of frequencies,
+    (frequency indices, w_n · taper · ξ_n (H_zz − closed-form parts) on the chunk's nodes):
+    everything of the point-load integral that does not depend on the distance."""
     step = relative_step(model, settings)
     centre = 0.25 * float(np.min(model.k_low))
-    period = 2.0 * np.pi / (settings.points_per_period * float(np.max(r)))
+    period = 2.0 * np.pi / (settings.points_per_period * r_max)
     limits = model.remainder_cutoff(settings.truncation)
     xi, weights = mapped_grid(centre, step, period, float(np.max(limits)))
-    bessel = special.j0(r[:, None] * xi[None, :])
-    table = np.empty((r.size, model.omega.size), dtype=complex)
+    chunks = []
     for index in _frequency_chunks(xi, limits):
         live = int(np.searchsorted(xi, limits[index[-1]], side="right"))
         nodes = xi[:live, None]
         weighted = model.weighted_remainder(nodes, index)
-        integrand = (weights[:live, None] * taper(nodes / limits[index])) * weighted
+        chunks.append((index, (weights[:live, None] * taper(nodes / limits[index])) * weighted))
+    return xi, tuple(chunks)
+
+
+def point_load_table(
+    model: SpectralModel,
+    r: np.ndarray,
+    settings: Quadrature,
+    integrands: tuple | None = None,
+) -> np.ndarray:
+    """H_S(r, ω) for every distance ``r`` (m, 1-D) and every model frequency, m/N.
+
+    ``integrands`` (:func:`remainder_integrands` for a radius of at least ``max(r)``) may be
+    given to reuse the distance-independent work; by default they are computed for
+    :func:`snapped_radius` of ``max(r)``.
+    """
+    r = np.asarray(r, dtype=float)
+    if integrands is None:
+        integrands = remainder_integrands(model, settings, snapped_radius(float(np.max(r))))
+    xi, chunks = integrands
+    bessel = special.j0(r[:, None] * xi[None, :])
+    table = np.empty((r.size, model.omega.size), dtype=complex)
+    for index, integrand in chunks:
+        live = integrand.shape[0]
         table[:, index] = bessel[:, :live] @ integrand.real + 1j * (
             bessel[:, :live] @ integrand.imag
         )

@@ -18,7 +18,7 @@ from .._validate import (
 from ._cache import cache_key, transfer_cache
 from ._dispersion import fundamental_wavenumber
 from ._halfspace import halfspace_compliance, rayleigh_pole
-from ._hankel import point_load_table
+from ._hankel import point_load_table, remainder_integrands, snapped_radius
 from ._layered import layered_compliance
 from ._media import Medium, gamma_from_poisson, rayleigh_velocity_ratio
 from ._settings import DEFAULT_QUADRATURE, Quadrature
@@ -191,10 +191,16 @@ class _SoilMethods:
         return table[np.broadcast_to(r_index, shape), np.broadcast_to(f_index, shape)]
 
     def _point_load_table(self, r: np.ndarray, f: np.ndarray, settings: Quadrature) -> np.ndarray:
-        key = cache_key("point_load", self, settings, r, f)
-        return transfer_cache.get_or_compute(
-            key, lambda: point_load_table(self._spectral_model(2.0 * np.pi * f), r, settings)
-        )
+        def compute() -> np.ndarray:
+            model = self._spectral_model(2.0 * np.pi * f)
+            radius = snapped_radius(float(np.max(r)))
+            integrands = transfer_cache.get_or_compute(
+                cache_key("point_integrands", self, settings, radius, f),
+                lambda: remainder_integrands(model, settings, radius),
+            )
+            return point_load_table(model, r, settings, integrands)
+
+        return transfer_cache.get_or_compute(cache_key("point_load", self, settings, r, f), compute)
 
     def line_load_transfer(
         self,
