@@ -455,9 +455,14 @@ def table_nodes(
 def interpolate_table(
     table: np.ndarray, nodes: np.ndarray, xi: np.ndarray, index: np.ndarray
 ) -> np.ndarray:
-    """Cubic Lagrange interpolation in ln ξ of ``table`` (n_t, n_f) at (ξ, frequency index)."""
+    """Cubic Lagrange interpolation in ln ξ of ``table`` (n_t, n_f) at (ξ, frequency index).
+
+    The stencil and its four weights are computed once per distinct ξ (a track's wavenumbers
+    repeat at every frequency) and gathered for every point.
+    """
+    distinct, inverse = np.unique(xi, return_inverse=True)
     log_nodes = np.log(nodes)
-    log_xi = np.log(xi)
+    log_xi = np.log(distinct)
     position = np.clip(np.searchsorted(log_nodes, log_xi, side="right") - 1, 0, nodes.size - 2)
     start = _stencil_start(position, nodes.size)
     denominators = _lagrange_denominators(log_nodes)[start]
@@ -466,8 +471,8 @@ def interpolate_table(
     numerators = (d[1] * d23, d[0] * d23, d01 * d[3], d01 * d[2])
     flat = table.reshape(-1)
     columns = table.shape[1]
-    base = start * columns + index
+    base = start[inverse] * columns + index
     result = np.zeros(xi.shape, dtype=complex)
     for k in range(4):
-        result += (numerators[k] / denominators[:, k]) * flat[base + k * columns]
+        result += (numerators[k] / denominators[:, k])[inverse] * flat[base + k * columns]
     return result
