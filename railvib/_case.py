@@ -30,7 +30,6 @@ from ._validate import (
     check_int,
     check_positive,
     check_range,
-    check_real,
 )
 from .bands import BandGrid
 from .excitation import resolve_excitation
@@ -43,7 +42,13 @@ __all__ = [
     "SUBSONIC_FRACTION",
     "ArgumentError",
     "Case",
+    "FMU_LIMITS",
+    "Limits",
     "SignalCase",
+    "check_fmu_argument",
+    "check_scenario_name",
+    "check_seed",
+    "check_speed",
     "fmu_case",
     "prediction_case",
     "signal_case",
@@ -61,6 +66,55 @@ MAX_SAMPLING_RATE = 100e3
 METHODS = ("expectation", "monte-carlo")
 SUPPORTS = ("continuous", "winkler")
 PULSE_FILTERS = ("track", "paper")
+#: Allowed range of a random seed (numpy's generators take any non-negative integer; the CLI
+#: and the FMU pass 64-bit, resp. FMI's 32-bit integers).
+SEED_RANGE = (0, 2**63 - 1)
+#: Units the speed checks can state their range in, with the factor from m/s.
+SPEED_UNITS = {"m/s": 1.0, "km/h": 3.6}
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The closed range [low, high] of one FMU parameter (``unit`` as its messages state it)."""
+
+    low: float
+    high: float
+    unit: str = ""
+    integer: bool = False
+
+    @property
+    def allowed(self) -> str:
+        """The range as the messages state it, e.g. ``[1, 100] m/s``."""
+        if self.integer:
+            return f"[{self.low}, {self.high}]"
+        return f"[{self.low:g}, {self.high:g}]" + (f" {self.unit}" if self.unit else "")
+
+    def check(self, name: str, value: object) -> float | int:
+        """``value`` as a float (an int); :class:`ArgumentError` naming ``name``, the value and
+        :attr:`allowed` if it is not a number in the range (NaN included)."""
+        if self.integer:
+            return check_int(name, value, self.low, self.high)
+        if isinstance(value, float | np.floating) and math.isnan(value):
+            message = f"{name} must lie in {self.allowed}, got nan"
+            raise ArgumentError(message, argument=name, value=value, allowed=self.allowed)
+        return check_range(name, value, self.low, self.high, unit=self.unit)
+
+
+#: The ranges of :func:`fmu_case`'s arguments, which an FMU's parameters map to (the FMU
+#: states them as min/max in its model description and refuses a value outside them when it
+#: is set), and of the FMU's own ``passage_start`` and each axle-box acceleration band. Speed
+#: must also be subsonic for the scenario's soil (checked when the case is made).
+FMU_LIMITS = {
+    "speed": Limits(1.0, 100.0, "m/s"),
+    "stiffness_scatter": Limits(*SCATTER_RANGE),
+    "distance": Limits(1.0, 200.0, "m"),
+    "wheelset_mass": Limits(0.0, 1e4, "kg"),
+    "axle_load": Limits(0.0, 500e3, "N"),
+    "realisations": Limits(0, REALISATIONS_RANGE[1], integer=True),
+    "seed": Limits(0, 2**31 - 1, integer=True),  # an FMI 2 Integer (int32)
+    "passage_start": Limits(-1e6, 1e6, "s"),
+    "axle_box_acceleration": Limits(0.0, 1e4, "m/s2"),  # one band's rms value
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -283,23 +337,29 @@ def fmu_case(
 ) -> Case:
     """The case of an FMU's parameter values (one receiver, the default grid and options).
 
+    Each value is checked against its range in :data:`FMU_LIMITS` (the FMU's min/max) by
+    :func:`check_fmu_argument`, the check an FMU's setters call, then as by
+    :func:`prediction_case`.
+
     Parameters
     ----------
     scenario : str or Scenario
         Name of a scenario of the models directory (``railvib.list_models()["scenarios"]``;
         within ``railvib.models.using_models(folder)``, of that folder), or a loaded one.
     speed : float
-        Train speed, m/s (subsonic for the scenario's soil).
+        Train speed, m/s, in [1, 100] and subsonic for the scenario's soil.
     stiffness_scatter : float
         q, in [0, 0.95].
     distance : float
-        Receiver distance, m, > 0.
+        Receiver distance, m, in [1, 200].
     wheelset_mass, axle_load : float
-        Vehicle overrides, kg and N; 0 keeps the scenario's vehicle.
+        Vehicle overrides, kg in [0, 10000] and N in [0, 500000]; 0 keeps the scenario's
+        vehicle.
     realisations : int
-        0: the closed-form expectation; n >= 1: the Monte-Carlo mean of n random supports.
+        0: the closed-form expectation; n in [1, 100000]: the Monte-Carlo mean of n random
+        supports.
     seed : int
-        Seed of the random generator.
+        Seed of the random generator, in [0, 2^31 - 1] (an FMI Integer).
 
     Raises
     ------
@@ -308,24 +368,53 @@ def fmu_case(
         ``distance``, ``wheelset_mass``, ``axle_load``, ``realisations``, ``seed``).
     """
     loaded = bundled_scenario(scenario)
-    realisations = check_int("realisations", realisations, 0, REALISATIONS_RANGE[1])
-    seed = check_int("seed", seed, 0, 2**63 - 1)
+    values = {
+        "speed": speed,
+        "stiffness_scatter": stiffness_scatter,
+        "distance": distance,
+        "wheelset_mass": wheelset_mass,
+        "axle_load": axle_load,
+        "realisations": realisations,
+        "seed": seed,
+    }
+    values = {argument: check_fmu_argument(argument, value) for argument, value in values.items()}
+    realisations = values["realisations"]
     return prediction_case(
         scenario=loaded,
-        speed=speed,
-        stiffness_scatter=stiffness_scatter,
-        distance=distance,
-        wheelset_mass=_override_or_none("wheelset_mass", wheelset_mass),
-        axle_load=_override_or_none("axle_load", axle_load),
+        speed=values["speed"],
+        stiffness_scatter=values["stiffness_scatter"],
+        distance=values["distance"],
+        wheelset_mass=values["wheelset_mass"] or None,
+        axle_load=values["axle_load"] or None,
         method="monte-carlo" if realisations > 0 else "expectation",
         realisations=max(realisations, 1),
-        seed=seed,
+        seed=values["seed"],
     )
 
 
-def _override_or_none(name: str, value: object) -> float | None:
-    value = check_real(name, value)
-    return None if value == 0.0 else value
+def check_fmu_argument(argument: str, value: object, *, name: str | None = None):
+    """``value`` of :func:`fmu_case`'s ``argument`` checked against :data:`FMU_LIMITS`.
+
+    Parameters
+    ----------
+    argument : str
+        A key of :data:`FMU_LIMITS` (the case argument an FMU parameter maps to).
+    value : object
+        The value.
+    name : str, optional
+        What the message calls the value (an FMU's variable name; default ``argument``).
+
+    Returns
+    -------
+    float or int
+        The value, converted.
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``name``, the value and the allowed range.
+    """
+    return FMU_LIMITS[argument].check(argument if name is None else name, value)
 
 
 def bundled_scenario(name: object):
@@ -335,7 +424,15 @@ def bundled_scenario(name: object):
 
     if isinstance(name, Scenario):  # already loaded (e.g. by an FMU when it was instantiated)
         return name
-    names = _names(models_directory(), "scenarios")
+    check_scenario_name(name, _names(models_directory(), "scenarios"))
+    from .models import load_scenario
+
+    return load_scenario(name)  # read once, until a file changes (railvib's one cache)
+
+
+def check_scenario_name(name: object, names) -> str:
+    """``name`` if it is one of the scenario ``names`` (of a models folder, or an FMU's)."""
+    names = list(names)
     if not isinstance(name, str) or name not in names:
         raise ArgumentError(
             f"scenario must be one of the bundled scenarios ({', '.join(names)}), got {name!r}",
@@ -343,9 +440,12 @@ def bundled_scenario(name: object):
             value=name,
             allowed=", ".join(names),
         )
-    from .models import load_scenario
+    return name
 
-    return load_scenario(name)  # read once, until a file changes (railvib's one cache)
+
+def check_seed(seed: object, *, name: str = "seed") -> int:
+    """``seed`` as an int in :data:`SEED_RANGE` (the command line's seeds)."""
+    return check_int(name, seed, *SEED_RANGE)
 
 
 # --------------------------------------------------------------------------- the checks
@@ -369,9 +469,7 @@ def _common(speed, scatter, distance, scenario, track, soil, vehicle, irregulari
 def _overrides(common: dict, wheelset_mass, axle_load) -> dict:
     """Apply the vehicle overrides, then check speed, scatter and distances (in this order)."""
     common["vehicle"] = override_vehicle(common["vehicle"], wheelset_mass, axle_load)
-    speed = check_positive("speed", common["speed"], unit="m/s")
-    check_subsonic(speed, common["soil"])
-    common["speed"] = speed
+    common["speed"] = check_speed(common["speed"], common["soil"])
     common["stiffness_scatter"] = check_range(
         "stiffness_scatter", common["stiffness_scatter"], *SCATTER_RANGE
     )
@@ -455,15 +553,24 @@ def speed_limit(soil: object) -> float:
     return math.inf if slowest is None else SUBSONIC_FRACTION * slowest
 
 
-def check_subsonic(speed: float, soil: object) -> None:
-    """Refuse a train speed at or above :func:`speed_limit` of the soil."""
-    limit = speed_limit(soil)
+def check_speed(speed: object, soil: object, *, name: str = "speed", unit: str = "m/s") -> float:
+    """``speed`` (in ``unit``, "m/s" or "km/h") as a float if it is positive and below
+    :func:`speed_limit` of the soil; the message states the range in ``unit``."""
+    speed = check_positive(name, speed, unit=unit)
+    check_subsonic(speed, soil, name=name, unit=unit)
+    return speed
+
+
+def check_subsonic(speed: float, soil: object, *, name: str = "speed", unit: str = "m/s") -> None:
+    """Refuse a train speed (in ``unit``) at or above :func:`speed_limit` of the soil."""
+    factor = SPEED_UNITS[unit]
+    limit = speed_limit(soil) * factor
     if speed >= limit:
         raise ArgumentError(
-            f"speed must lie in (0, {limit:g}) m/s ({SUBSONIC_FRACTION:g} of the slowest "
-            f"shear-wave velocity {limit / SUBSONIC_FRACTION:g} m/s: railvib models subsonic "
+            f"{name} must lie in (0, {limit:g}) {unit} ({SUBSONIC_FRACTION:g} of the slowest "
+            f"shear-wave velocity {limit / SUBSONIC_FRACTION:g} {unit}: railvib models subsonic "
             f"trains), got {speed!r}",
-            argument="speed",
+            argument=name,
             value=speed,
-            allowed=f"(0, {limit:g}) m/s",
+            allowed=f"(0, {limit:g}) {unit}",
         )

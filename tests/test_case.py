@@ -27,14 +27,53 @@ def test_a_refused_argument_carries_its_name_value_and_range(standard):
 
 
 def test_the_subsonic_limit_is_the_soils_slowest_shear_wave(standard):
-    limit = 0.85 * standard.soil.shear_wave_velocity
+    from dataclasses import replace
+
+    slow = replace(standard, soil=replace(standard.soil, shear_wave_velocity=100.0))
+    limit = 0.85 * 100.0  # inside the FMU's speed range [1, 100] m/s
     with pytest.raises(railvib.ArgumentError, match="shear-wave") as caught:
-        railvib.fmu_case(scenario="standard", speed=limit, stiffness_scatter=0.5, distance=10.0)
+        railvib.fmu_case(scenario=slow, speed=limit, stiffness_scatter=0.5, distance=10.0)
     assert caught.value.argument == "speed"
-    case = railvib.fmu_case(
-        scenario="standard", speed=0.99 * limit, stiffness_scatter=0.5, distance=10.0
-    )
+    case = railvib.fmu_case(scenario=slow, speed=0.99 * limit, stiffness_scatter=0.5, distance=10.0)
     assert case.speed == 0.99 * limit
+
+
+def test_the_speed_check_states_the_range_in_the_users_unit(standard):
+    from railvib._case import check_speed
+
+    with pytest.raises(railvib.ArgumentError) as caught:
+        check_speed(700.0, standard.soil, name="speed_kmh", unit="km/h")
+    limit = 0.85 * 200.0 * 3.6  # km/h
+    assert caught.value.argument == "speed_kmh" and caught.value.value == 700.0
+    assert str(caught.value).startswith(f"speed_kmh must lie in (0, {limit:g}) km/h")
+    assert check_speed(600.0, standard.soil, unit="km/h") == 600.0
+
+
+@pytest.mark.parametrize(
+    ("argument", "value", "message"),
+    [
+        ("speed", 150.0, "speed must lie in [1, 100] m/s, got 150.0"),
+        ("speed", float("nan"), "speed must lie in [1, 100] m/s, got nan"),
+        ("distance", float("inf"), "distance must lie in [1, 200] m, got inf"),
+        ("axle_load", 1e6, "axle_load must lie in [0, 500000] N, got 1000000.0"),
+        ("seed", 2**31, "seed must be an integer in [0, 2147483647], got 2147483648"),
+        ("realisations", 2.0, "realisations must be an integer in [0, 100000], got 2.0"),
+    ],
+)
+def test_fmu_case_and_an_fmus_setters_share_one_check(argument, value, message):
+    """fmu_case refuses what an FMU's setter refuses, with the same message (range and value)."""
+    from railvib._case import FMU_LIMITS, check_fmu_argument
+
+    values = dict(scenario="standard", speed=40.0, stiffness_scatter=0.5, distance=10.0)
+    values[argument] = value
+    with pytest.raises(railvib.ArgumentError) as by_case:
+        railvib.fmu_case(**values)
+    with pytest.raises(railvib.ArgumentError) as by_setter:
+        check_fmu_argument(argument, value)
+    assert str(by_case.value) == str(by_setter.value) == message
+    assert by_case.value.allowed == FMU_LIMITS[argument].allowed
+    with pytest.raises(railvib.ArgumentError, match="^train_speed must lie in"):
+        check_fmu_argument("speed", 0.5, name="train_speed")
 
 
 @pytest.mark.parametrize(
