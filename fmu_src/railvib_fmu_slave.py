@@ -88,6 +88,7 @@ from railvib_fmu_spec import (
 )
 
 import railvib
+from railvib._case import check_fmu_argument, check_scenario_name
 from railvib.assess import kb_f, vdb_max
 from railvib.bands import band_centres
 from railvib.excitation import roughness_spectrum
@@ -207,6 +208,17 @@ class _Passage:
             return float((1.0 - w) * self.kb[k] + w * self.kb[k + 1])
         v, a = signal.at(signal.start + tau)
         return float(v if name == "v_ground" else a)
+
+
+def _check_string(name: str, value: object) -> None:
+    """Refuse what is not FMI text of 1 to :data:`STRING_LIMIT` characters (ValueError)."""
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"{name} = {value!r} refused: must be a non-empty string")
+    if len(value) > STRING_LIMIT:
+        raise ValueError(
+            f"{name} = {value[:40]!r}... ({len(value)} characters) refused: at most "
+            f"{STRING_LIMIT} characters"
+        )
 
 
 class _Logging:
@@ -423,16 +435,29 @@ class RailVib(_Logging, Fmi2Slave):
                     f"{name} = {parameter.format(value)} refused: {name} is a fixed parameter, "
                     "it can only be set before initialisation ends"
                 )
-            accepted = parameter.check(value)
-            if name == "scenario":
-                self._scenario(accepted)
-            elif name == "unevenness":
-                self._read_unevenness(accepted)
+            accepted = self._checked(parameter, value)
         except ValueError as error:
             self._refuse(name, str(error))
             return
         self._refused.pop(name, None)
         self._values[name] = accepted
+
+    def _checked(self, parameter, value: object) -> object:
+        """``value`` of ``parameter`` as accepted; ValueError naming it, the value and the range.
+
+        Numbers are checked by the case layer (``railvib._case.check_fmu_argument``, the check
+        of :func:`railvib.fmu_case`) under the variable's name; a String must be FMI text of at
+        most :data:`STRING_LIMIT` characters, then a scenario name of this FMU or a spectrum.
+        """
+        if parameter.kind != "String":
+            return check_fmu_argument(parameter.argument, value, name=parameter.name)
+        _check_string(parameter.name, value)
+        if parameter.name == "scenario":
+            check_scenario_name(value, self._scenarios)
+            self._scenario(value)
+        elif parameter.name == "unevenness":
+            self._read_unevenness(value)
+        return value
 
     def _refuse(self, name: str, reason: str) -> None:
         parameter = PARAMETER[name]
@@ -464,12 +489,7 @@ class RailVib(_Logging, Fmi2Slave):
 
     def _scenario(self, name: str):
         """The scenario ``name`` read when the instance was made; ValueError if unknown."""
-        scenario = self._scenarios.get(name)
-        if scenario is None:
-            names = ", ".join(self._scenarios) or "none"
-            raise ValueError(
-                f"scenario = {name!r} refused: not a scenario in the FMU's models/; one of: {names}"
-            )
+        scenario = self._scenarios[check_scenario_name(name, self._scenarios)]
         if isinstance(scenario, str):  # the file is there but broken
             raise ValueError(f"scenario = {name!r} refused: {scenario}")
         return scenario

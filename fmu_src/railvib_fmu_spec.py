@@ -1,8 +1,11 @@
-"""The RailVib FMU's interface: variables, ranges, units, checks and the XML they need.
+"""The RailVib FMU's interface: variables, units, descriptions and the XML they need.
 
-One table (:data:`PARAMETERS`, :data:`OUTPUTS`) drives the slave's variable registration, the
-range checks of its setters and the attributes that pythonfmu 0.7 cannot write itself (``unit``,
-``min``, ``max``, ``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``).
+One table (:data:`PARAMETERS`, :data:`OUTPUTS`) drives the slave's variable registration and
+the attributes that pythonfmu 0.7 cannot write itself (``unit``, ``min``, ``max``,
+``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``). It holds FMI metadata only: each
+parameter names the case argument it maps to, and its range (min/max) and the check of its
+values, with their messages, are the case layer's (``railvib._case.FMU_LIMITS``,
+``check_fmu_argument``), the same that :func:`railvib.fmu_case` applies.
 
 Kept apart from ``railvib_fmu.py`` so that the build script, the tests and the README table can
 read the interface without importing pythonfmu's slave machinery; the module name is unique so
@@ -11,9 +14,10 @@ that it cannot collide with another FMU's modules in one process.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from xml.etree.ElementTree import Element, SubElement
+
+from railvib._case import FMU_LIMITS
 
 #: Model name and FMI model identifier (the shared library is binaries/<platform>/RailVib.so).
 MODEL_NAME = "RailVib"
@@ -28,9 +32,6 @@ DEFAULT_DISTANCE = 10.0
 
 #: Longest String parameter value accepted, characters (a scenario name).
 STRING_LIMIT = 256
-
-#: Largest Integer the FMI 2 Integer type (fmi2Integer, int32) holds.
-INT32_MAX = 2**31 - 1
 
 #: Sampling rate of the ground-velocity signal behind v_ground and a_ground, Hz (interpolated
 #: linearly between samples: at the highest band, 282 Hz, that costs at most 2.3 % amplitude).
@@ -58,26 +59,25 @@ DISPLAY_UNITS: dict[str, tuple[tuple[str, float], ...]] = {
 class Parameter:
     """One parameter of the FMU.
 
-    ``kind`` is the FMI type (``Real``, ``Integer`` or ``String``); ``low`` and ``high`` the
-    closed range (Real and Integer); ``choices`` a callable listing the valid strings (String).
-    ``tunable`` parameters may change between steps; the others only before initialisation.
+    ``kind`` is the FMI type (``Real``, ``Integer`` or ``String``); ``argument`` the case
+    argument the parameter maps to (the key of its range in ``railvib._case.FMU_LIMITS``;
+    String parameters have no range). ``tunable`` parameters may change between steps; the
+    others only before initialisation.
     """
 
     name: str
     kind: str
     start: object
     description: str
+    argument: str
     unit: str | None = None
-    low: float | None = None
-    high: float | None = None
     tunable: bool = False
     display_unit: str | None = None
 
-    def range_text(self) -> str:
-        unit = f" {self.unit}" if self.unit and self.unit != "1" else ""
-        if self.kind == "Integer":
-            return f"[{self.low}, {self.high}]"
-        return f"[{self.low:g}, {self.high:g}]{unit}"
+    @property
+    def limits(self):
+        """The range of the values (``railvib._case.Limits``), or None (a String)."""
+        return FMU_LIMITS.get(self.argument) if self.kind != "String" else None
 
     def format(self, value: object) -> str:
         """``value`` as the messages show it (with the unit)."""
@@ -88,42 +88,6 @@ class Parameter:
             return f"{value:.6g}{unit}"
         return f"{value!r}{unit}"
 
-    def check(self, value: object) -> object:
-        """``value`` converted to the parameter's Python type; ValueError names name, value, range.
-
-        Strings are checked only for their type here; the slave checks the name of a scenario.
-        """
-        if self.kind == "String":
-            if not isinstance(value, str) or not value:
-                raise ValueError(f"{self.name} = {value!r} refused: must be a non-empty string")
-            if len(value) > STRING_LIMIT:
-                raise ValueError(
-                    f"{self.name} = {value[:40]!r}... ({len(value)} characters) refused: at most "
-                    f"{STRING_LIMIT} characters"
-                )
-            return value
-        if self.kind == "Integer":
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ValueError(
-                    f"{self.name} = {value!r} refused: must be an integer in {self.range_text()}"
-                )
-        else:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValueError(
-                    f"{self.name} = {value!r} refused: must be a real number in {self.range_text()}"
-                )
-            value = float(value)
-            if not math.isfinite(value):
-                raise ValueError(
-                    f"{self.name} = {value!r} refused: not a finite number; must lie in "
-                    f"{self.range_text()}"
-                )
-        if not self.low <= value <= self.high:
-            raise ValueError(
-                f"{self.name} = {self.format(value)} refused: outside its range {self.range_text()}"
-            )
-        return value
-
 
 PARAMETERS: tuple[Parameter, ...] = (
     Parameter(
@@ -132,9 +96,8 @@ PARAMETERS: tuple[Parameter, ...] = (
         DEFAULT_SPEED,
         "Train speed v_T (160 km/h = 44.44 m/s); must also stay below 0.85 of the slowest "
         "shear-wave velocity of the scenario's soil",
+        argument="speed",
         unit="m/s",
-        low=1.0,
-        high=100.0,
         tunable=True,
         display_unit="km/h",
     ),
@@ -143,9 +106,8 @@ PARAMETERS: tuple[Parameter, ...] = (
         "Real",
         0.5,
         "Scatter q of the track-support stiffness: k_0 (1 + q rand), rand uniform in (-1, 1)",
+        argument="stiffness_scatter",
         unit="1",
-        low=0.0,
-        high=0.95,
         tunable=True,
     ),
     Parameter(
@@ -153,9 +115,8 @@ PARAMETERS: tuple[Parameter, ...] = (
         "Real",
         DEFAULT_DISTANCE,
         "Distance x of the receiver from the track centre line",
+        argument="distance",
         unit="m",
-        low=1.0,
-        high=200.0,
         tunable=True,
     ),
     Parameter(
@@ -164,24 +125,23 @@ PARAMETERS: tuple[Parameter, ...] = (
         "standard",
         "Name of the model set in models/scenarios/ (track, soil, train): 'standard' = ballast "
         "track on a homogeneous soil, 'site_w' = the layered soil of site W",
+        argument="scenario",
     ),
     Parameter(
         "wheelset_mass",
         "Real",
         0.0,
         "Unsprung mass per axle m_W; 0 = the scenario's vehicle",
+        argument="wheelset_mass",
         unit="kg",
-        low=0.0,
-        high=10000.0,
     ),
     Parameter(
         "axle_load",
         "Real",
         0.0,
         "Static axle load F_0; 0 = the scenario's vehicle",
+        argument="axle_load",
         unit="N",
-        low=0.0,
-        high=500e3,
         display_unit="kN",
     ),
     Parameter(
@@ -190,8 +150,7 @@ PARAMETERS: tuple[Parameter, ...] = (
         0,
         "Scattered axle pulses: 0 = closed-form expectation over random supports (exact, "
         "no noise); n >= 1 = Monte-Carlo mean of n random supports (the paper's method)",
-        low=0,
-        high=100_000,
+        argument="realisations",
     ),
     Parameter(
         "seed",
@@ -199,8 +158,7 @@ PARAMETERS: tuple[Parameter, ...] = (
         1,
         "Seed of the random generator: the Monte-Carlo supports, and the support and phases "
         "of the realisation behind v_ground and a_ground (same seed, same result)",
-        low=0,
-        high=INT32_MAX,
+        argument="seed",
     ),
     Parameter(
         "passage_start",
@@ -209,9 +167,8 @@ PARAMETERS: tuple[Parameter, ...] = (
         "Simulation time at which the passage of v_ground and a_ground begins: the first axle "
         "is then L/(2 v_T) + t_m before the receiver (L = 100 m excitation section, margin "
         "t_m = max(0.25 s, 50 m / v_T)); both are zero before it and after the passage",
+        argument="passage_start",
         unit="s",
-        low=-1e6,
-        high=1e6,
         tunable=True,
     ),
 )
@@ -226,6 +183,7 @@ PARAMETERS += (
         "Combined wheel/rail unevenness: 'paper' (formula 26), a spectrum of the FMU's "
         "models/roughness ('iso3095'), or the absolute path of a CSV file (wavelength in m, "
         "level in dB re 1 um)",
+        argument="unevenness",
     ),
     *(
         Parameter(
@@ -235,9 +193,8 @@ PARAMETERS += (
             f"Measured axle-box acceleration, rms in one-third-octave band {i} (centre "
             "f_centre[i]); all 0 = not used, else the dynamic load of each band is m_W a and "
             "unevenness must be 'paper'",
+            argument="axle_box_acceleration",
             unit="m/s2",
-            low=0.0,
-            high=1e4,
         )
         for i in range(1, N_BANDS + 1)
     ),
@@ -372,10 +329,11 @@ def type_attributes() -> dict[str, dict[str, str]]:
             extra["unit"] = parameter.unit
         if parameter.display_unit is not None:
             extra["displayUnit"] = parameter.display_unit
-        if parameter.low is not None:
+        limits = parameter.limits
+        if limits is not None:
             text = _number if parameter.kind == "Real" else str
-            extra["min"] = text(parameter.low)
-            extra["max"] = text(parameter.high)
+            extra["min"] = text(limits.low)
+            extra["max"] = text(limits.high)
         attributes[parameter.name] = extra
     for output in OUTPUTS:
         for name in output.names():
@@ -428,7 +386,7 @@ def variable_table() -> list[tuple[str, str, str, str, str, str]]:
                 "parameter",
                 "tunable" if parameter.tunable else "fixed",
                 parameter.unit or "",
-                parameter.range_text() if parameter.low is not None else "scenario names",
+                parameter.limits.allowed if parameter.limits is not None else "names",
                 parameter.description,
             )
         )

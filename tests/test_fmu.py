@@ -280,23 +280,24 @@ def test_two_instances_stay_independent(unzipdir, model_description):
 # ----------------------------------------------------------------------------------------------
 
 BAD_INPUTS = [
-    # name, value, fragments the message must hold (name, value, range)
-    ("train_speed", 150.0, ["train_speed = 150 m/s", "[1, 100] m/s"]),
-    ("train_speed", 0.5, ["train_speed = 0.5 m/s", "[1, 100] m/s"]),
-    ("train_speed", math.nan, ["train_speed = nan", "not a finite number", "[1, 100] m/s"]),
-    ("train_speed", math.inf, ["train_speed = inf", "not a finite number", "[1, 100] m/s"]),
-    ("stiffness_scatter", 0.99, ["stiffness_scatter = 0.99", "[0, 0.95]"]),
-    ("stiffness_scatter", -0.1, ["stiffness_scatter = -0.1", "[0, 0.95]"]),
-    ("distance", 0.5, ["distance = 0.5 m", "[1, 200] m"]),
-    ("distance", 1e4, ["distance = 10000 m", "[1, 200] m"]),
-    ("distance", -math.inf, ["distance = -inf", "[1, 200] m"]),
-    ("wheelset_mass", -1.0, ["wheelset_mass = -1 kg", "[0, 10000] kg"]),
-    ("wheelset_mass", math.nan, ["wheelset_mass = nan", "[0, 10000] kg"]),
-    ("axle_load", 1e6, ["axle_load = 1e+06 N", "[0, 500000] N"]),
-    ("realisations", -1, ["realisations = -1", "[0, 100000]"]),
-    ("realisations", 1_000_000, ["realisations = 1000000", "[0, 100000]"]),
-    ("seed", -3, ["seed = -3", "[0, 2147483647]"]),
-    ("scenario", "nowhere", ["scenario = 'nowhere'", "site_w, standard"]),
+    # name, value, fragments the message must hold: the case layer's message (railvib._case.
+    # check_fmu_argument, as railvib.fmu_case refuses) under the variable's name, value, range
+    ("train_speed", 150.0, ["train_speed must lie in [1, 100] m/s, got 150.0"]),
+    ("train_speed", 0.5, ["train_speed must lie in [1, 100] m/s, got 0.5"]),
+    ("train_speed", math.nan, ["train_speed must lie in [1, 100] m/s, got nan"]),
+    ("train_speed", math.inf, ["train_speed must lie in [1, 100] m/s, got inf"]),
+    ("stiffness_scatter", 0.99, ["stiffness_scatter must lie in [0, 0.95], got 0.99"]),
+    ("stiffness_scatter", -0.1, ["stiffness_scatter must lie in [0, 0.95], got -0.1"]),
+    ("distance", 0.5, ["distance must lie in [1, 200] m, got 0.5"]),
+    ("distance", 1e4, ["distance must lie in [1, 200] m, got 10000.0"]),
+    ("distance", -math.inf, ["distance must lie in [1, 200] m, got -inf"]),
+    ("wheelset_mass", -1.0, ["wheelset_mass must lie in [0, 10000] kg, got -1.0"]),
+    ("wheelset_mass", math.nan, ["wheelset_mass must lie in [0, 10000] kg, got nan"]),
+    ("axle_load", 1e6, ["axle_load must lie in [0, 500000] N, got 1000000.0"]),
+    ("realisations", -1, ["realisations must be an integer in [0, 100000], got -1"]),
+    ("realisations", 1_000_000, ["realisations must be an integer in [0, 100000], got 1000000"]),
+    ("seed", -3, ["seed must be an integer in [0, 2147483647], got -3"]),
+    ("scenario", "nowhere", ["scenario must be one of", "(site_w, standard), got 'nowhere'"]),
     ("scenario", "", ["scenario = ''", "non-empty"]),
 ]
 
@@ -323,7 +324,7 @@ def test_bad_tunable_value_between_steps(slave):
     assert slave.step() == FMI_OK
     before = slave.outputs()
     slave.set(train_speed=math.nan)
-    assert "train_speed = nan" in slave.errors()[-1]
+    assert "train_speed must lie in [1, 100] m/s, got nan" in slave.errors()[-1]
     assert slave.get("train_speed") == DEFAULTS["train_speed"]
     for _ in range(2):
         assert slave.step() == FMI_DISCARD
@@ -409,7 +410,8 @@ def test_simulate_fmu_stopping_early_is_detected(unzipdir):
     )
     assert bad["time"][-1] != 1.0  # no exception: only the last time tells
     assert np.all(np.isfinite(bad["v_rms"]))
-    assert any(status == FMI_ERROR and "distance = 500 m" in text for status, text in messages)
+    refusal = "distance must lie in [1, 200] m, got 500.0"
+    assert any(status == FMI_ERROR and refusal in text for status, text in messages)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -433,7 +435,8 @@ def test_stopping_early_is_detected_in_fresh_process(fresh):
     report = fresh.json("early")
     assert report["error"] is None  # fmpy does not raise on fmi2Discard ...
     assert report["last_time"] == 0.0 and not report["complete"]  # ... it stops early
-    assert any("train_speed = 150 m/s" in m["message"] for m in report["messages"])
+    refusal = "train_speed must lie in [1, 100] m/s, got 150.0"
+    assert any(refusal in m["message"] for m in report["messages"])
     assert all(math.isfinite(value) for value in report["outputs"].values())
 
 

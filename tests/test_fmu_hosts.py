@@ -200,7 +200,7 @@ def test_fmu_state_rolls_back_outputs_and_the_signal(hosts):
 def test_errors_reach_the_host_with_logging_off_and_bad_strings_are_refused(hosts):
     report = _report(hosts, "logging_off")
     quiet = _errors(report["messages"])  # the instance was created with loggingOn = False
-    assert any("distance = 500 m refused" in m and "[1, 200] m" in m for m in quiet)
+    assert any("distance must lie in [1, 200] m, got 500.0" in m for m in quiet)
     assert any("not valid UTF-8" in m and "scenario keeps 'standard'" in m for m in quiet)
     assert any("5000 characters) refused: at most 256" in m for m in quiet)
     assert not [m for m in report["messages"] if m["status"] == FMI_OK]  # no chatter when off
