@@ -45,7 +45,9 @@ __all__ = [
     "FMU_LIMITS",
     "Limits",
     "SignalCase",
+    "check_distances",
     "check_fmu_argument",
+    "check_scatter",
     "check_scenario_name",
     "check_seed",
     "check_speed",
@@ -443,6 +445,16 @@ def check_scenario_name(name: object, names) -> str:
     return name
 
 
+def check_scatter(value: object, *, name: str = "stiffness_scatter") -> float:
+    """The support stiffness scatter q as a float in :data:`SCATTER_RANGE`."""
+    return check_range(name, value, *SCATTER_RANGE)
+
+
+def check_distances(value: object, *, name: str = "distance") -> np.ndarray:
+    """Receiver distances (m) as a float array, each > 0."""
+    return as_real_array(name, value, unit="m", low=0.0, low_open=True)
+
+
 def check_seed(seed: object, *, name: str = "seed") -> int:
     """``seed`` as an int in :data:`SEED_RANGE` (the command line's seeds)."""
     return check_int(name, seed, *SEED_RANGE)
@@ -470,10 +482,8 @@ def _overrides(common: dict, wheelset_mass, axle_load) -> dict:
     """Apply the vehicle overrides, then check speed, scatter and distances (in this order)."""
     common["vehicle"] = override_vehicle(common["vehicle"], wheelset_mass, axle_load)
     common["speed"] = check_speed(common["speed"], common["soil"])
-    common["stiffness_scatter"] = check_range(
-        "stiffness_scatter", common["stiffness_scatter"], *SCATTER_RANGE
-    )
-    x = as_real_array("distance", common["distance"], unit="m", low=0.0, low_open=True)
+    common["stiffness_scatter"] = check_scatter(common["stiffness_scatter"])
+    x = check_distances(common["distance"])
     common["scalar"] = x.ndim == 0
     common["distance"] = tuple(float(value) for value in x.ravel())
     return common

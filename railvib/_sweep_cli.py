@@ -131,11 +131,17 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _speeds(args: argparse.Namespace, scenario) -> list[float]:
-    """Speeds in m/s; the range check of sweep() names the m/s value."""
+    """Speeds in m/s, each checked by the case layer (positive and subsonic for the scenario's
+    soil, :func:`railvib._case.check_speed`) in the user's unit before any case runs."""
+    from ._case import check_speed
+
     if args.speed is not None:
-        return list(args.speed)
+        return [check_speed(v, scenario.soil) for v in args.speed]
     if args.speed_kmh is not None:
-        return [v / 3.6 for v in args.speed_kmh]
+        checked = [
+            check_speed(v, scenario.soil, name="speed_kmh", unit="km/h") for v in args.speed_kmh
+        ]
+        return [v / 3.6 for v in checked]
     return list(scenario.speeds) if scenario.speeds else [160 / 3.6]
 
 

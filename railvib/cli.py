@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._case import SCATTER_RANGE, SUBSONIC_FRACTION, speed_limit
+from ._case import REALISATIONS_RANGE, SCATTER_RANGE, check_seed, check_speed
 from ._files import write_text_atomically
 from ._validate import ArgumentError
 
@@ -29,6 +29,9 @@ __all__ = ["SCATTER_RANGE", "main", "write_atomically"]
 
 #: The command-line option of a checked argument, where it is not ``--`` + its name.
 _OPTIONS = {"stiffness_scatter": "--scatter"}
+#: The case layer's ranges, as the help texts state them.
+_SCATTER = "[{:g}, {:g}]".format(*SCATTER_RANGE)
+_REALISATIONS = "[{}, {}]".format(*REALISATIONS_RANGE)
 _PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
 
 
@@ -77,7 +80,7 @@ def _parser() -> argparse.ArgumentParser:
         "--scatter",
         type=_finite,
         default=0.5,
-        help="support stiffness scatter q, 1, in [0, 0.95] (default 0.5)",
+        help=f"support stiffness scatter q, 1, in {_SCATTER} (default 0.5)",
     )
     predict.add_argument(
         "--distance",
@@ -97,7 +100,7 @@ def _parser() -> argparse.ArgumentParser:
         "--realisations",
         type=_integer,
         default=100,
-        help="realisations of --method monte-carlo, in [1, 100000] (default 100)",
+        help=f"realisations of --method monte-carlo, in {_REALISATIONS} (default 100)",
     )
     predict.add_argument("--seed", type=_integer, default=1, help="random seed (default 1)")
     predict.add_argument(
@@ -153,7 +156,7 @@ def _parser() -> argparse.ArgumentParser:
         "--realisations",
         type=_integer,
         default=100,
-        help="realisations of the stochastic simulation, in [1, 100000] (default 100)",
+        help=f"realisations of the stochastic simulation, in {_REALISATIONS} (default 100)",
     )
     figures.add_argument("--only", nargs="+", help="figure names, e.g. fig6 fig10 figA2")
     figures.add_argument(
@@ -234,32 +237,21 @@ def _option_message(error: ArgumentError, args: argparse.Namespace) -> str:
 
 # --------------------------------------------------------------------------- predict
 def _speed(args: argparse.Namespace, scenario) -> float:
-    """The train speed in m/s, checked against (0, 0.85 v_S,min) in the user's unit (the case
-    layer's limit :func:`railvib._case.speed_limit`)."""
-    limit = speed_limit(scenario.soil)
+    """The train speed in m/s, checked by the case layer (:func:`railvib._case.check_speed`:
+    positive and subsonic for the scenario's soil) in the user's unit."""
     if args.speed is not None:
-        option, value, factor, unit = "--speed", args.speed, 1.0, "m/s"
-    elif args.speed_kmh is not None:
-        option, value, factor, unit = "--speed-kmh", args.speed_kmh, 1.0 / 3.6, "km/h"
-    else:
-        return scenario.speeds[-1] if scenario.speeds else 160 / 3.6
-    if not 0.0 < value * factor < limit:
-        bound = f"{limit / factor:.4g}" if math.isfinite(limit) else "inf"
-        reason = (
-            f" (below {SUBSONIC_FRACTION:g} of the slowest shear-wave velocity "
-            f"{limit / SUBSONIC_FRACTION:g} m/s of the soil of scenario {scenario.name!r})"
-            if math.isfinite(limit)
-            else ""
+        return check_speed(args.speed, scenario.soil)
+    if args.speed_kmh is not None:
+        return check_speed(args.speed_kmh, scenario.soil, name="speed_kmh", unit="km/h") * (
+            1.0 / 3.6
         )
-        raise ValueError(f"{option} must lie in (0, {bound}) {unit}{reason}, got {value:g}")
-    return value * factor
+    return scenario.speeds[-1] if scenario.speeds else 160 / 3.6
 
 
 def _check_arguments(args: argparse.Namespace) -> None:
-    """What the case layer does not check: the seed's integer range and the output paths
+    """What comes before the model: the seed (the case layer's range) and the output paths
     (before any computation). The model's values are checked by the case layer."""
-    if not 0 <= args.seed < 2**63:
-        raise ValueError(f"--seed must lie in [0, 2^63), got {args.seed}")
+    check_seed(args.seed)
     if args.output is not None:
         _check_writable("--output", args.output)
     if args.plot is not None:

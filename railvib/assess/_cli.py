@@ -62,13 +62,11 @@ def add_parser(commands) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
-    from ..cli import SCATTER_RANGE, _check_writable, check_plot_path
+    from .._case import check_distances, check_scatter
+    from ..cli import _check_writable, check_plot_path
 
-    low, high = SCATTER_RANGE
-    if not low <= args.scatter <= high:
-        raise ValueError(f"--scatter must lie in [{low:g}, {high:g}], got {args.scatter:g}")
-    if not args.distance > 0.0:
-        raise ValueError(f"--distance must lie in (0, inf) m, got {args.distance:g}")
+    check_scatter(args.scatter)  # the case layer's checks (main names the options)
+    check_distances(args.distance)
     if not 2 <= args.seeds <= 10_000:
         raise ValueError(f"--seeds must lie in [2, 10000], got {args.seeds}")
     if args.area not in AREAS:
