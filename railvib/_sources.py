@@ -26,21 +26,21 @@ import numpy as np
 from scipy import interpolate
 
 from .bands import BandGrid
-from .interaction import contact_transfers, stiffness_transfer
+from .interaction import _stiffness_transfer, contact_transfers
 from .passage import train_band_integrals
 from .pulses import (
     ExcitationPoints,
-    filter_statistics,
-    moving_load_transfer,
+    _filter_statistics,
+    _moving_load_transfer,
     paper_filter,
     window_sum,
 )
 from .soil import point_transfer_table
 from .track_response import (
+    _support_filter,
+    _track_compliance,
+    _track_force_transfer,
     static_track_stiffness,
-    support_filter,
-    track_compliance,
-    track_force_transfer,
 )
 
 #: Irregularity types of the dynamic loads, in the order of :attr:`DynamicSources.amplitudes`
@@ -63,7 +63,7 @@ def filter_function(case):
     track, soil, speed, support = case.track, case.track_soil, case.speed, case.support
 
     def computed(f: np.ndarray, scale: np.ndarray) -> np.ndarray:
-        return support_filter(track, soil, f, speed, support=support, support_scale=scale)
+        return _support_filter(track, soil, f, speed, support, scale)
 
     return computed
 
@@ -75,10 +75,10 @@ def quasi_static(case, x: np.ndarray, f: np.ndarray, h_f=None):
     returns ``(spectrum, mean, variance)``.
     """
     h_f = filter_function(case) if h_f is None else h_f
-    mean, variance = filter_statistics(h_f, f, case.stiffness_scatter)
+    mean, variance = _filter_statistics(h_f, f, case.stiffness_scatter)
     omega = 2.0 * np.pi * f
     load = case.vehicle.axle_load
-    spectrum = 1j * omega * load * mean * moving_load_transfer(case.soil, x, f, case.speed)
+    spectrum = 1j * omega * load * mean * _moving_load_transfer(case.soil, x, f, case.speed)
     return spectrum, mean, variance
 
 
@@ -157,12 +157,12 @@ def dynamic_transfers(track, soil, vehicle, irregularities, grid, speed, support
     """
     f = grid.frequencies
     h_v, h_v_eff = vehicle_track_transfers(vehicle, track, soil, grid, support)
-    h_st = support_filter(track, soil, f, speed, support=support)
+    h_st = _support_filter(track, soil, f, speed, support)
     # formula 15 perturbs a local support: on a continuous soil, its Winkler fit (see
     # railvib.stiffness_variation_filter)
-    h_kt = stiffness_transfer(vehicle, track, soil, f, speed, support="winkler")
-    h_t = track_force_transfer(track, soil, f, support=support)
-    bands = irregularities.bands(grid.centres, speed)
+    h_kt = _stiffness_transfer(vehicle, track, soil, f, speed, support="winkler")
+    h_t = _track_force_transfer(track, soil, f, support)
+    bands = irregularities._bands(grid.centres, speed)
     transfers = {
         "support": (h_v * h_st, bands.support),
         "unevenness": (h_v, bands.unevenness),
@@ -187,9 +187,9 @@ def vehicle_track_transfers(vehicle, track, soil, grid: BandGrid, support: str):
         coarse = BandGrid(
             points_per_band=TRACK_POINTS_PER_BAND, f_min=grid.f_min, f_max=grid.f_max
         ).frequencies
-        values = track_compliance(track, soil, coarse, support=support)
+        values = _track_compliance(track, soil, coarse, support)
         compliance = interpolate.CubicSpline(np.log(coarse), values)(np.log(f))
     else:
-        compliance = track_compliance(track, soil, f, support=support)
+        compliance = _track_compliance(track, soil, f, support)
     static = static_track_stiffness(track, soil, support=support)
     return contact_transfers(vehicle.dynamic_stiffness(f), 1.0 / compliance, static)

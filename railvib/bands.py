@@ -214,7 +214,11 @@ def band_number(f: object) -> np.ndarray:
     numpy.ndarray of int
         Band indices, same shape as ``f`` (−30 for the 1 Hz band, −15 for 31.5 Hz).
     """
-    f = as_real_array("f", f, unit="Hz", low=0.0, low_open=True)
+    return _band_number(as_real_array("f", f, unit="Hz", low=0.0, low_open=True))
+
+
+def _band_number(f: np.ndarray) -> np.ndarray:
+    """:func:`band_number` of checked frequencies (a float array, > 0)."""
     return np.floor(10.0 * np.log10(f / 1000.0) + 0.5).astype(int)
 
 
@@ -563,19 +567,24 @@ class BandGrid:
         check_int("points_per_band", self.points_per_band, 1, 4096)
 
     @cached_property
+    def _numbers(self) -> np.ndarray:
+        """The band numbers n of the grid (f_min and f_max checked here, once per grid)."""
+        return _band_numbers(self.f_min, self.f_max)
+
+    @cached_property
     def centres(self) -> np.ndarray:
-        """Exact band centre frequencies, Hz."""
-        return band_centres(self.f_min, self.f_max)
+        """Exact band centre frequencies, Hz (as :func:`band_centres`)."""
+        return _exact_centres(self._numbers)
 
     @cached_property
     def nominal(self) -> np.ndarray:
-        """Nominal band centre frequencies, Hz."""
-        return nominal_centres(self.f_min, self.f_max)
+        """Nominal band centre frequencies, Hz (as :func:`nominal_centres`)."""
+        return np.asarray([_nominal(int(n)) for n in self._numbers], dtype=float)
 
     @cached_property
     def edges(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper band edges, Hz."""
-        return band_edges(self.f_min, self.f_max)
+        """Lower and upper band edges, Hz (as :func:`band_edges`)."""
+        return _exact_edges(self._numbers)
 
     @cached_property
     def widths(self) -> np.ndarray:

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_frequencies
+from ._validate import as_frequencies, check_positive
 from ._wavenumber import DEFAULT_QUADRATURE, STATIC_QUADRATURE, WavenumberQuadrature
 from .support import SupportKind
 from .track import Track
 from .track_response import (
+    _stiffness_variation_filter,
     static_track_stiffness,
-    stiffness_variation_filter,
     track_force_transfer,
     track_stiffness,
 )
@@ -159,7 +159,20 @@ def stiffness_transfer(
         Wavenumber quadrature.
     """
     vehicle = _check_vehicle(vehicle)
-    per_load = stiffness_variation_filter(
-        track, soil, f, speed, support=support, quadrature=quadrature
-    )
+    f = as_frequencies(f)
+    speed = check_positive("speed", speed, unit="m/s")
+    return _stiffness_transfer(vehicle, track, soil, f, speed, support, quadrature)
+
+
+def _stiffness_transfer(
+    vehicle: Vehicle,
+    track: Track,
+    soil: object,
+    f: np.ndarray,
+    speed: float,
+    support: SupportKind = "winkler",
+    quadrature: WavenumberQuadrature = STATIC_QUADRATURE,
+) -> np.ndarray:
+    """:func:`stiffness_transfer` of checked arguments (the engine's kernel)."""
+    per_load = _stiffness_variation_filter(track, soil, f, speed, support, quadrature)
     return vehicle.axle_load * per_load

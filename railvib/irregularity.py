@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import as_frequencies, check_non_negative, check_positive, check_range
-from .bands import band_number
+from .bands import _band_number
 
 __all__ = [
     "IrregularityBands",
@@ -51,6 +51,11 @@ def _wavelength_ratio(f: object, speed: object, reference_wavelength: object) ->
     f = as_frequencies(f, allow_zero=False)
     speed = check_positive("speed", speed, unit="m/s")
     reference_wavelength = check_positive("reference_wavelength", reference_wavelength, unit="m")
+    return _ratio(f, speed, reference_wavelength)
+
+
+def _ratio(f: np.ndarray, speed: float, reference_wavelength: float) -> np.ndarray:
+    """:func:`_wavelength_ratio` of checked arguments (its overflow guard kept)."""
     exponent = np.log10(speed) - np.log10(f) - np.log10(reference_wavelength)
     if np.any(np.abs(exponent) > 150.0):
         raise ValueError(
@@ -165,9 +170,16 @@ def sleeper_passage_irregularity(
     speed = check_positive("speed", speed, unit="m/s")
     sleeper_spacing = check_positive("sleeper_spacing", sleeper_spacing, unit="m")
     amplitude = check_non_negative("amplitude", amplitude, unit="m")
+    return _sleeper_passage(f, speed, sleeper_spacing, amplitude)
+
+
+def _sleeper_passage(
+    f: np.ndarray, speed: float, sleeper_spacing: float, amplitude: float
+) -> np.ndarray:
+    """:func:`sleeper_passage_irregularity` of checked arguments."""
     # Band of f_D = v_T / d, as in band_number but in logarithms (no overflow for any input).
     passing = np.floor(10.0 * (np.log10(speed) - np.log10(sleeper_spacing) - 3.0) + 0.5)
-    return np.where(band_number(f) == passing, amplitude, 0.0)
+    return np.where(_band_number(f) == passing, amplitude, 0.0)
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -281,24 +293,22 @@ class IrregularitySpectra:
             Read-only arrays of the shape of ``f_centres``.
         """
         f = as_frequencies(f_centres, "f_centres", allow_zero=False)
-        speed = check_positive("speed", speed, unit="m/s")
+        return self._bands(f, check_positive("speed", speed, unit="m/s"))
+
+    def _bands(self, f: np.ndarray, speed: float) -> IrregularityBands:
+        """:meth:`bands` of checked band centres (a float array, Hz, > 0) and speed (> 0): the
+        engine's kernel, no argument checks."""
+        f = np.asarray(f, dtype=float)
         lam1 = self.reference_wavelength
+        ratio = _ratio(f, speed, lam1)  # the components' formulas on checked values
         return IrregularityBands(
             frequency=_frozen(f),
             speed=speed,
-            wavelength=_frozen(lam1 * _wavelength_ratio(f, speed, lam1)),
-            support=_frozen(
-                support_irregularity(
-                    f, speed, amplitude=self.support_amplitude, reference_wavelength=lam1
-                )
-            ),
-            unevenness=_frozen(
-                unevenness(f, speed, amplitude=self.unevenness_amplitude, reference_wavelength=lam1)
-            ),
-            stiffness=_frozen(stiffness_variation(f, relative_amplitude=self.stiffness_variation)),
+            wavelength=_frozen(lam1 * ratio),
+            support=_frozen(self.support_amplitude * ratio**2),
+            unevenness=_frozen(self.unevenness_amplitude * ratio),
+            stiffness=_frozen(np.full(f.shape, self.stiffness_variation)),
             sleeper=_frozen(
-                sleeper_passage_irregularity(
-                    f, speed, sleeper_spacing=self.sleeper_spacing, amplitude=self.sleeper_amplitude
-                )
+                _sleeper_passage(f, speed, self.sleeper_spacing, self.sleeper_amplitude)
             ),
         )

@@ -40,6 +40,7 @@ from scipy import special
 from ._memo import memoize
 from ._validate import ArgumentError, as_real_array, check_int, check_positive, check_range
 from .soil import point_transfer_table  # noqa: F401 - its former home; a soil quantity
+from .support import soil_kernel
 
 #: ξ x beyond which the quasi-static response is below e^{-60} of its static value and set to 0
 _EVANESCENT_LIMIT = 60.0
@@ -149,6 +150,14 @@ def filter_statistics(
     """
     q = check_range("stiffness_scatter", scatter, 0.0, 1.0, high_open=True)
     nodes = check_int("nodes", nodes, 1, 4096)
+    return _filter_statistics(filter_function, f, q, nodes)
+
+
+def _filter_statistics(
+    filter_function: FilterFunction, f: np.ndarray, q: float, nodes: int = 48
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`filter_statistics` of a checked scatter q in [0, 1) and node count (the engine's
+    kernel, no argument checks)."""
     if q == 0.0:
         return filter_function(f, np.ones(1)), np.zeros(np.shape(f))
     r, w = np.polynomial.legendre.leggauss(nodes)
@@ -158,7 +167,6 @@ def filter_statistics(
     return mean, np.maximum(second - np.abs(mean) ** 2, 0.0)
 
 
-@memoize()
 def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np.ndarray:
     """Displacement spectrum at distance x per unit load moving along the track, m/N·s.
 
@@ -192,9 +200,17 @@ def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np
     ndarray of complex
         Shape (n_x, n_f).
     """
-    x = as_real_array("x", x, unit="m", low=0.0, low_open=True).ravel()
-    f = as_real_array("f", f, unit="Hz", low=0.0, low_open=True).ravel()
+    x = as_real_array("x", x, unit="m", low=0.0, low_open=True)
+    f = as_real_array("f", f, unit="Hz", low=0.0, low_open=True)
     speed = check_positive("speed", speed, unit="m/s")
+    return _moving_load_transfer(soil, x, f, speed)
+
+
+@memoize()
+def _moving_load_transfer(soil: object, x: np.ndarray, f: np.ndarray, speed: float) -> np.ndarray:
+    """:func:`moving_load_transfer` of checked arguments (x, f float arrays > 0, speed > 0): the
+    engine's kernel (:mod:`railvib._sources`), no argument checks."""
+    x, f = np.asarray(x, dtype=float).ravel(), np.asarray(f, dtype=float).ravel()
     result = np.zeros((x.size, f.size), dtype=complex)
     xi = 2.0 * np.pi * f / speed
     live = xi * x.min() < _EVANESCENT_LIMIT
@@ -217,9 +233,10 @@ def _moving_load_block(
     xi = 2.0 * np.pi * f / speed
     s, w = _panel_rule(16.0, panels, 6)
     kappa = xi[:, None] * np.sqrt(s[None, :] ** 2 + 1.0)
-    compliance = soil.surface_compliance(kappa, f[:, None])
+    surface_compliance = soil_kernel(soil, "surface_compliance")  # f, xi are in range here
+    compliance = surface_compliance(kappa, f[:, None])
     big = 1e4 * np.maximum(xi, 2.0 * np.pi * f / 100.0)
-    asymptote = big * soil.surface_compliance(big, f)
+    asymptote = big * surface_compliance(big, f)
     remainder = (compliance - asymptote[:, None] / kappa) * w
     for i, distance in enumerate(x):
         arg = xi * distance

@@ -94,11 +94,19 @@ class ContinuousSupport:
 
     def __call__(self, omega: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """Dynamic strip stiffness k_S(ω, ξ), N/m²."""
-        return self.soil.strip_stiffness(xi, np.asarray(omega) / (2.0 * np.pi), self.width)
+        strip_stiffness = soil_kernel(self.soil, "strip_stiffness")
+        return strip_stiffness(xi, np.asarray(omega) / (2.0 * np.pi), self.width)
 
     def static(self, xi: np.ndarray) -> np.ndarray:
         """Static strip stiffness k_S(0, ξ), N/m² (ξ > 0)."""
-        return self.soil.strip_stiffness(xi, 0.0, self.width)
+        return soil_kernel(self.soil, "strip_stiffness")(xi, 0.0, self.width)
+
+
+def soil_kernel(soil: object, method: str) -> Callable:
+    """The soil's ``method`` for the engine: a railvib soil's unchecked kernel ``_<method>``
+    (the engine's wavenumbers, frequencies and widths are in range by construction; the public
+    method checks its arguments), else the public method of any other soil object."""
+    return getattr(soil, "_" + method, None) or getattr(soil, method)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -146,11 +154,12 @@ def winkler_support(
     iterations : int
         Fixed-point iterations.
     """
+    winkler_fit = soil_kernel(soil, "winkler_fit")
     wavenumber = 1.0
     for _ in range(iterations):
-        stiffness, damping = soil.winkler_fit(width, wavenumber)
+        stiffness, damping = winkler_fit(width, wavenumber)
         wavenumber = characteristic_wavenumber(stiffness, bending_stiffness)
-    stiffness, damping = soil.winkler_fit(width, wavenumber)
+    stiffness, damping = winkler_fit(width, wavenumber)
     return WinklerSupport(stiffness=float(stiffness), damping=float(damping))
 
 

@@ -69,7 +69,6 @@ def _compliance_at_contact(
     return result
 
 
-@memoize()
 def track_compliance(
     track: Track,
     soil: object,
@@ -98,7 +97,19 @@ def track_compliance(
     ndarray of complex
         u_R / F_T, m/N, shape of ``f``.
     """
-    f = as_frequencies(f)
+    return _track_compliance(track, soil, as_frequencies(f), support, quadrature)
+
+
+@memoize()
+def _track_compliance(
+    track: Track,
+    soil: object,
+    f: np.ndarray,
+    support: SupportKind = "continuous",
+    quadrature: WavenumberQuadrature = DEFAULT_QUADRATURE,
+) -> np.ndarray:
+    """:func:`track_compliance` of checked frequencies (a float array, Hz, >= 0): the engine's
+    kernel (:mod:`railvib._sources`), no argument checks."""
     support_ = resolve_support(track, soil, support)
     omega = 2.0 * np.pi * f.ravel()
     compliance = np.empty(omega.shape, dtype=complex)
@@ -159,7 +170,13 @@ def track_force_transfer(
     support : {"continuous", "winkler"}
         How a soil object supports the track.
     """
-    f = as_frequencies(f)
+    return _track_force_transfer(track, soil, as_frequencies(f), support)
+
+
+def _track_force_transfer(
+    track: Track, soil: object, f: np.ndarray, support: SupportKind = "continuous"
+) -> np.ndarray:
+    """:func:`track_force_transfer` of checked frequencies (the engine's kernel)."""
     support_ = resolve_support(track, soil, support)
     omega = 2.0 * np.pi * f
     xi = np.zeros_like(omega)
@@ -214,6 +231,20 @@ def support_filter(
     f = as_frequencies(f)
     speed = check_positive("speed", speed, unit="m/s")
     scale = as_real_array("support_scale", support_scale, low=0.0, low_open=True)
+    return _support_filter(track, soil, f, speed, support, scale)
+
+
+def _support_filter(
+    track: Track,
+    soil: object,
+    f: np.ndarray,
+    speed: float,
+    support: SupportKind = "continuous",
+    support_scale: object = 1.0,
+) -> np.ndarray:
+    """:func:`support_filter` of checked arguments (f a float array, speed > 0, scale > 0):
+    the engine's kernel, no argument checks."""
+    scale = np.asarray(support_scale, dtype=float)
     support_ = resolve_support(track, soil, support)
     xi = 2.0 * np.pi * f / speed
     moving = xi > 0.0
@@ -229,7 +260,6 @@ def support_filter(
     return result
 
 
-@memoize()
 def stiffness_variation_filter(
     track: Track,
     soil: object,
@@ -268,6 +298,19 @@ def stiffness_variation_filter(
     """
     f = as_frequencies(f)
     speed = check_positive("speed", speed, unit="m/s")
+    return _stiffness_variation_filter(track, soil, f, speed, support, quadrature)
+
+
+@memoize()
+def _stiffness_variation_filter(
+    track: Track,
+    soil: object,
+    f: np.ndarray,
+    speed: float,
+    support: SupportKind = "winkler",
+    quadrature: WavenumberQuadrature = STATIC_QUADRATURE,
+) -> np.ndarray:
+    """:func:`stiffness_variation_filter` of checked arguments (the engine's kernel)."""
     support_ = resolve_support(track, soil, support)
     reduced = track.reduced()
     half_shift = (np.pi * f / speed).ravel()

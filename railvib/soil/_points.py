@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._memo import memoize
+from ..support import soil_kernel
 
 
 @memoize
@@ -27,5 +28,5 @@ def point_transfer_table(soil: object, x: np.ndarray, f: np.ndarray, points) -> 
     y = points.positions
     radius = np.sqrt(x[:, None] ** 2 + y[None, :] ** 2)
     unique, inverse = np.unique(np.round(radius, 9), return_inverse=True)
-    table = soil.point_load_transfer(unique[:, None], f[None, :])
+    table = soil_kernel(soil, "point_load_transfer")(unique[:, None], f[None, :])
     return table[inverse.reshape(radius.shape)]

@@ -133,7 +133,12 @@ class _SoilMethods:
             H_zz, m³/N: vertical displacement per vertical traction (time factor exp(+iωt)).
         """
         xi = as_real_array("xi", xi, unit="rad/m", low=0.0)
-        f = as_frequencies(f)
+        return self._surface_compliance(xi, as_frequencies(f))
+
+    def _surface_compliance(self, xi: object, f: object) -> np.ndarray:
+        """:meth:`surface_compliance` of arguments known to be in range (the engine's kernel,
+        :func:`railvib.pulses.moving_load_transfer`; no argument checks)."""
+        xi, f = np.asarray(xi, dtype=float), np.asarray(f, dtype=float)
         shape = _broadcast("xi", xi, "f", f)
         xi, f = np.broadcast_to(xi, shape), np.broadcast_to(f, shape)
         if np.any((xi == 0.0) & (f == 0.0)):
@@ -182,6 +187,14 @@ class _SoilMethods:
         """
         r = as_real_array("r", r, unit="m", low=0.0, low_open=True)
         f = as_frequencies(f, allow_zero=False)
+        return self._point_load_transfer(r, f, quadrature)
+
+    def _point_load_transfer(
+        self, r: object, f: object, quadrature: Quadrature | None = None
+    ) -> np.ndarray:
+        """:meth:`point_load_transfer` of arguments known to be in range (the engine's kernel,
+        :func:`railvib.soil.point_transfer_table`; no argument checks)."""
+        r, f = np.asarray(r, dtype=float), np.asarray(f, dtype=float)
         settings = _settings(quadrature)
         shape = _broadcast("r", r, "f", f)
         self._check_quadrature_damping("point_load_transfer")
@@ -285,6 +298,14 @@ class _SoilMethods:
         xi = as_real_array("xi", xi, unit="rad/m", low=0.0)
         f = as_frequencies(f)
         width = check_positive("width", width, unit="m")
+        return self._strip_compliance(xi, f, width, quadrature)
+
+    def _strip_compliance(
+        self, xi: object, f: object, width: float, quadrature: Quadrature | None = None
+    ) -> np.ndarray:
+        """:meth:`strip_compliance` of arguments known to be in range (the engine's kernel,
+        :mod:`railvib.support`; no argument checks)."""
+        xi, f, width = np.asarray(xi, dtype=float), np.asarray(f, dtype=float), float(width)
         settings = _settings(quadrature)
         shape = _broadcast("xi", xi, "f", f)
         xi_b, f_b = np.broadcast_to(xi, shape), np.broadcast_to(f, shape)
@@ -372,6 +393,12 @@ class _SoilMethods:
         """
         return 1.0 / self.strip_compliance(xi, f, width, quadrature=quadrature)
 
+    def _strip_stiffness(
+        self, xi: object, f: object, width: float, quadrature: Quadrature | None = None
+    ) -> np.ndarray:
+        """:meth:`strip_stiffness` without argument checks (the engine's kernel)."""
+        return 1.0 / self._strip_compliance(xi, f, width, quadrature)
+
     def winkler_fit(
         self,
         width: float,
@@ -405,9 +432,20 @@ class _SoilMethods:
         width = check_positive("width", width, unit="m")
         wavenumber = check_positive("wavenumber", wavenumber, unit="rad/m")
         low, high = _frequency_range(f_range)
-        static = self.strip_stiffness(wavenumber, 0.0, width, quadrature=quadrature)
+        return self._winkler_fit(width, wavenumber, (low, high), quadrature)
+
+    def _winkler_fit(
+        self,
+        width: float,
+        wavenumber: float,
+        f_range: tuple[float, float] = (2.0, 80.0),
+        quadrature: Quadrature | None = None,
+    ) -> tuple[float, float]:
+        """:meth:`winkler_fit` of arguments known to be in range (the engine's kernel)."""
+        low, high = f_range
+        static = self._strip_stiffness(wavenumber, 0.0, width, quadrature)
         f = np.linspace(low, high, _WINKLER_POINTS)
-        dynamic = self.strip_stiffness(wavenumber, f, width, quadrature=quadrature)
+        dynamic = self._strip_stiffness(wavenumber, f, width, quadrature)
         omega = 2.0 * np.pi * f
         damping = float(np.sum(omega * dynamic.imag) / np.sum(omega**2))
         return float(static.real), damping
