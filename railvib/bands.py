@@ -346,7 +346,12 @@ def band_energies(
     f = _as_grid(f)
     spectrum_squared = as_real_array("spectrum_squared", spectrum_squared, low=0.0)
     _check_samples("spectrum_squared", spectrum_squared, f)
-    numbers = _band_numbers(f_min, f_max)
+    return _band_energies(f, spectrum_squared, _band_numbers(f_min, f_max))
+
+
+def _band_energies(f: np.ndarray, spectrum_squared: np.ndarray, numbers: np.ndarray) -> np.ndarray:
+    """:func:`band_energies` of a checked grid, samples and band numbers (the engine's kernel,
+    :mod:`railvib.signal`; no argument checks)."""
     # Integrate y / max(y) and scale back, refusing a result beyond the float range.
     scale = np.max(spectrum_squared, axis=-1, keepdims=True)
     scale = np.where(scale > 0.0, scale, 1.0)

@@ -105,9 +105,9 @@ from ._case import (
 )
 from ._memo import cached
 from ._sources import dynamic_sources, filter_function, grid_transfer, quasi_static
-from .bands import BandGrid, band_energies
+from .bands import BandGrid, _band_energies
 from .irregularity import IrregularitySpectra
-from .pulses import ExcitationPoints, filter_statistics, scattered_realisations
+from .pulses import ExcitationPoints, _filter_statistics, scattered_realisations
 from .soil import point_transfer_table
 from .track import Track
 from .vehicle import Vehicle
@@ -464,7 +464,7 @@ def _single_axle_static(case: Case, w: _Windows, rng: np.random.Generator):
     transfer = point_transfer_table(case.soil, x, f_source, case.points)
     q = case.stiffness_scatter
     if q > 0.0:
-        mean, _ = filter_statistics(h_f, f_source, q)
+        mean, _ = _filter_statistics(h_f, f_source, q)
         scattered = scattered_realisations(
             transfer,
             h_f,
@@ -592,7 +592,7 @@ def _match_bands(spectrum, f, grid, target, fade, fs):
         gain = _band_gain(f, grid, log_gains)
         signal = np.fft.irfft(spectrum * gain, n=n_fft)[:n_window] * fade
         padded = np.fft.rfft(signal[::k], n=n_pad) * (k / fs)
-        energy = band_energies(f_pad, np.abs(padded) ** 2, f_min=grid.f_min, f_max=grid.f_max)
+        energy = _band_energies(f_pad, np.abs(padded) ** 2, grid._numbers)
         if not np.all(energy > 0.0):
             raise ValueError("the dynamic loads leave no energy in a band: cannot match it")
         log_gains = log_gains + 0.5 * np.log(target / energy)
