@@ -372,6 +372,34 @@ def ballast_track(
     rho = check_positive("ballast_density", ballast_density, unit="kg/m^3")
     check_range("ballast_damping", ballast_damping, 0.0, 0.5, high_open=True)
     width = check_positive("width", width, unit="m")
+    top_width = _footprint_width(sleeper_length, sleeper_width, spacing, width)
+    ballast_stiffness, ballast_mass = _ballast_column(rho, v_s, nu, height, width, top_width)
+    levels = (
+        Beam(
+            name="rail", bending_stiffness=2.0 * rail_bending_stiffness * factor, mass=2 * rail_mass
+        ),
+        Beam(name="sleeper", bending_stiffness=0.0, mass=sleeper_mass / spacing),
+        Beam(name="ballast top", bending_stiffness=0.0, mass=0.5 * ballast_mass),
+        Beam(name="ballast bottom", bending_stiffness=0.0, mass=0.5 * ballast_mass),
+    )
+    pads = _pad_couplings(
+        spacing, rail_pad_stiffness, rail_pad_loss_factor, sleeper_pad_stiffness,
+        sleeper_pad_loss_factor,
+    )  # fmt: skip
+    ballast = Coupling(
+        name="ballast", stiffness=ballast_stiffness, loss_factor=2.0 * ballast_damping
+    )
+    return Track(
+        levels=levels,
+        couplings=(*pads, ballast),
+        width=width,
+        sleeper_spacing=spacing,
+        name=_ballast_track_name(rail_pad_stiffness, sleeper_pad_stiffness, factor),
+    )
+
+
+def _footprint_width(sleeper_length, sleeper_width, spacing: float, width: float) -> float:
+    """The sleeper footprint per length of track, m (checked; the ballast bed must be wider)."""
     top_width = (
         check_positive("sleeper_length", sleeper_length, unit="m")
         * check_positive("sleeper_width", sleeper_width, unit="m")
@@ -384,42 +412,33 @@ def ballast_track(
             value=width,
             allowed=f"({top_width:g}, inf) m",
         )
-    constrained_modulus = rho * v_s**2 * 2.0 * (1.0 - nu) / (1.0 - 2.0 * nu)
-    ballast_stiffness = (
-        constrained_modulus * (width - top_width) / (height * math.log(width / top_width))
-    )
-    ballast_mass = rho * height * 0.5 * (width + top_width)
+    return top_width
 
-    levels = (
-        Beam(
-            name="rail", bending_stiffness=2.0 * rail_bending_stiffness * factor, mass=2 * rail_mass
-        ),
-        Beam(name="sleeper", bending_stiffness=0.0, mass=sleeper_mass / spacing),
-        Beam(name="ballast top", bending_stiffness=0.0, mass=0.5 * ballast_mass),
-        Beam(name="ballast bottom", bending_stiffness=0.0, mass=0.5 * ballast_mass),
-    )
-    couplings = (
+
+def _ballast_column(rho, v_s, nu, height, width, top_width) -> tuple[float, float]:
+    """Stiffness per length (N/m²) and mass per length (kg/m) of the ballast column spreading
+    from ``top_width`` to ``width`` over ``height`` (see :func:`ballast_track`)."""
+    constrained_modulus = rho * v_s**2 * 2.0 * (1.0 - nu) / (1.0 - 2.0 * nu)
+    stiffness = constrained_modulus * (width - top_width) / (height * math.log(width / top_width))
+    return stiffness, rho * height * 0.5 * (width + top_width)
+
+
+def _pad_couplings(spacing, rail_pad, rail_pad_loss, sleeper_pad, sleeper_pad_loss) -> tuple:
+    """The rail pads (two per sleeper) and the sleeper pad of a ballast track."""
+    return (
         Coupling.discrete(
             "rail pad",
-            element_stiffness=_rigid_if_none(rail_pad_stiffness),
+            element_stiffness=_rigid_if_none(rail_pad),
             spacing=spacing,
             elements_per_spacing=2,
-            loss_factor=rail_pad_loss_factor,
+            loss_factor=rail_pad_loss,
         ),
         Coupling.discrete(
             "sleeper pad",
-            element_stiffness=_rigid_if_none(sleeper_pad_stiffness),
+            element_stiffness=_rigid_if_none(sleeper_pad),
             spacing=spacing,
-            loss_factor=sleeper_pad_loss_factor,
+            loss_factor=sleeper_pad_loss,
         ),
-        Coupling(name="ballast", stiffness=ballast_stiffness, loss_factor=2.0 * ballast_damping),
-    )
-    return Track(
-        levels=levels,
-        couplings=couplings,
-        width=width,
-        sleeper_spacing=spacing,
-        name=_ballast_track_name(rail_pad_stiffness, sleeper_pad_stiffness, factor),
     )
 
 
