@@ -130,14 +130,7 @@ def passage_assessment(
     PassageAssessment
     """
     seed_list = _seeds(seeds)
-    unknown = sorted(set(signal_arguments) - set(_SIGNAL_ARGUMENTS))
-    if unknown:
-        raise ValueError(
-            f"unknown argument(s) {', '.join(unknown)}; passage_signal takes "
-            f"{', '.join(_SIGNAL_ARGUMENTS)} (and passage_assessment the seeds)"
-        )
-    if "speed" not in signal_arguments:
-        raise ValueError("speed (m/s) is required, as for passage_signal")
+    _check_signal_arguments(signal_arguments)
     workers = check_int("workers", workers, 1, 64)
     din, fta, ns = load_criteria("din4150_2"), load_criteria("fta_2018"), load_criteria("ns8176")
     guides = {p: din.guide(din_table, area, p) for p in ("day", "night")}
@@ -155,29 +148,10 @@ def passage_assessment(
     per_seed_vdb = np.atleast_1d(vdb_max(velocities, fs))
     per_seed_vw = np.atleast_1d(v_w_max(velocities, fs))
     cycles = kb_fti(kb, fs, din.cycle)
-    ftr = {
-        p: kb_ftr(
-            cycles,
-            passages_day if p == "day" else passages_night,
-            din.hours(p),
-            cycle=din.cycle,
-            zero_threshold=din.zero_threshold,
-        )
-        for p in ("day", "night")
-    }
+    ftr = _rated_strengths(cycles, din, passages_day, passages_night)
     order = np.argsort(per_seed_kb, kind="stable")
     median_index = int(order[(len(order) - 1) // 2])
-    statistics = {
-        "KB_Fmax": float(per_seed_kb.max()),
-        "KB_Fmax_median": float(np.median(per_seed_kb)),
-        "KB_FTr_day": ftr["day"],
-        "KB_FTr_night": ftr["night"],
-        "VdB_max": float(per_seed_vdb.max()),
-        "VdB_max_median": float(np.median(per_seed_vdb)),
-        "v_w_max_median": float(np.median(per_seed_vw)),
-        "v_w95": statistical_maximum(per_seed_vw, ns.factor),
-        "passages": len(seed_list),
-    }
+    statistics = _statistics(per_seed_kb, per_seed_vdb, per_seed_vw, ftr, ns.factor)
     verdicts = _verdicts(
         statistics, guides, (frequency, criterion, fta_category), (ns, ns_class, class_limit)
     )
@@ -206,6 +180,47 @@ def passage_assessment(
         kb_f_median=kb[median_index],
         settings=settings,
     )
+
+
+def _check_signal_arguments(signal_arguments: dict) -> None:
+    """Refuse arguments passage_signal does not take, and a missing speed."""
+    unknown = sorted(set(signal_arguments) - set(_SIGNAL_ARGUMENTS))
+    if unknown:
+        raise ValueError(
+            f"unknown argument(s) {', '.join(unknown)}; passage_signal takes "
+            f"{', '.join(_SIGNAL_ARGUMENTS)} (and passage_assessment the seeds)"
+        )
+    if "speed" not in signal_arguments:
+        raise ValueError("speed (m/s) is required, as for passage_signal")
+
+
+def _rated_strengths(cycles, din, passages_day: float, passages_night: float) -> dict:
+    """DIN 4150-2 KB_FTr by day and by night from the KB_FTi of the passages."""
+    return {
+        p: kb_ftr(
+            cycles,
+            passages_day if p == "day" else passages_night,
+            din.hours(p),
+            cycle=din.cycle,
+            zero_threshold=din.zero_threshold,
+        )
+        for p in ("day", "night")
+    }
+
+
+def _statistics(per_seed_kb, per_seed_vdb, per_seed_vw, ftr: dict, ns_factor) -> dict:
+    """The assessment's numbers over the passages (see :class:`PassageAssessment`)."""
+    return {
+        "KB_Fmax": float(per_seed_kb.max()),
+        "KB_Fmax_median": float(np.median(per_seed_kb)),
+        "KB_FTr_day": ftr["day"],
+        "KB_FTr_night": ftr["night"],
+        "VdB_max": float(per_seed_vdb.max()),
+        "VdB_max_median": float(np.median(per_seed_vdb)),
+        "v_w_max_median": float(np.median(per_seed_vw)),
+        "v_w95": statistical_maximum(per_seed_vw, ns_factor),
+        "passages": int(per_seed_kb.size),
+    }
 
 
 def _plain(value: object) -> bool:
