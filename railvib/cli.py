@@ -63,7 +63,24 @@ def _integer(text: str) -> int:
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="railvib", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_predict_parser(commands)
+    commands.add_parser(
+        "models",
+        help="list the parameter sets in models/",
+        description="List the tracks, soils, vehicles and scenarios in models/.",
+    )
+    _add_figures_parser(commands)
+    from .assess._cli import add_parser as _add_assess_parser
 
+    _add_assess_parser(commands)
+    from ._sweep_cli import add_parser as add_sweep
+
+    add_sweep(commands, _finite, _integer)
+    return parser
+
+
+def _add_predict_parser(commands) -> None:
+    """``railvib predict``: the options of one prediction and of its output."""
     predict = commands.add_parser(
         "predict",
         help="predict the band spectra of a passage",
@@ -139,12 +156,9 @@ def _parser() -> argparse.ArgumentParser:
     predict.add_argument("--output", type=Path, help="write to this file instead of stdout")
     predict.add_argument("--plot", type=Path, help="also write a band plot (PNG, PDF, SVG)")
 
-    commands.add_parser(
-        "models",
-        help="list the parameter sets in models/",
-        description="List the tracks, soils, vehicles and scenarios in models/.",
-    )
 
+def _add_figures_parser(commands) -> None:
+    """``railvib figures``: the paper's figures."""
     figures = commands.add_parser(
         "figures",
         help="reproduce the paper's figures",
@@ -172,13 +186,6 @@ def _parser() -> argparse.ArgumentParser:
         "closed-form expectation",
     )
     figures.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    from .assess._cli import add_parser as _add_assess_parser
-
-    _add_assess_parser(commands)
-    from ._sweep_cli import add_parser as add_sweep
-
-    add_sweep(commands, _finite, _integer)
-    return parser
 
 
 def main(argv: list[str] | None = None) -> int:
