@@ -127,7 +127,7 @@ def _moving(soil, x, f, speed, monkeypatch=None, rules=None):
 
     if rules is not None:
         monkeypatch.setattr(pulses, "_MOVING_LOAD_RULES", rules)
-    return pulses.moving_load_transfer.__wrapped__(soil, x, f, speed)  # not from the cache
+    return pulses._moving_load_transfer.__wrapped__(soil, x, f, speed)  # the kernel, uncached
 
 
 @pytest.mark.parametrize("speed", [30.0, 60.0])
