@@ -47,6 +47,7 @@ __all__ = [
     "SignalCase",
     "check_distances",
     "check_fmu_argument",
+    "check_sampling_rate",
     "check_scatter",
     "check_scenario_name",
     "check_seed",
@@ -306,13 +307,21 @@ def signal_case(
 def with_sampling(case: Case, sampling_rate: float, duration: float | None = None) -> SignalCase:
     """The :class:`SignalCase` of ``case`` (one distance) sampled at ``sampling_rate`` (Hz)."""
     _one_distance(case.distance, case.distance)
-    f_top = float(case.grid.edges[1][-1])
-    fs = check_range(
-        "sampling_rate", sampling_rate, 2.0 * f_top, MAX_SAMPLING_RATE, unit="Hz", low_open=True
-    )
+    fs = check_sampling_rate(sampling_rate, case.grid)
     if duration is not None:
         duration = check_positive("duration", duration, unit="s")
     return SignalCase(case=case, sampling_rate=fs, duration=duration)
+
+
+def check_sampling_rate(
+    sampling_rate: object, grid: BandGrid | None = None, *, name: str = "sampling_rate"
+) -> float:
+    """A passage signal's sampling rate (Hz) as a float in (2 × the top band's upper edge of
+    ``grid`` (default: the standard bands), :data:`MAX_SAMPLING_RATE`]."""
+    f_top = float((BandGrid() if grid is None else grid).edges[1][-1])
+    return check_range(
+        name, sampling_rate, 2.0 * f_top, MAX_SAMPLING_RATE, unit="Hz", low_open=True
+    )
 
 
 def _one_distance(distances: tuple, given: object) -> None:

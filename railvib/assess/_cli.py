@@ -62,7 +62,7 @@ def add_parser(commands) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
-    from .._case import check_distances, check_scatter
+    from .._case import check_distances, check_sampling_rate, check_scatter
     from ..cli import _check_writable, check_plot_path
 
     check_scatter(args.scatter)  # the case layer's checks (main names the options)
@@ -82,10 +82,7 @@ def _check(args: argparse.Namespace) -> None:
         raise ValueError(f"--fta-category must be 1, 2 or 3, got {args.fta_category}")
     if args.ns_class not in ("A", "B", "C", "D"):
         raise ValueError(f"--ns-class must be one of A, B, C, D, got {args.ns_class!r}")
-    if not 563.7 < args.sampling_rate <= 100e3:
-        raise ValueError(
-            f"--sampling-rate must lie in (563.7, 100000] Hz, got {args.sampling_rate:g}"
-        )
+    check_sampling_rate(args.sampling_rate)  # the case layer's range (the standard bands)
     if not 1 <= args.workers <= 64:
         raise ValueError(f"--workers must lie in [1, 64], got {args.workers}")
     if args.output is not None:
