@@ -62,13 +62,11 @@ def add_parser(commands) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
-    from ..cli import SCATTER_RANGE, _check_writable, check_plot_path
+    from .._case import check_distances, check_sampling_rate, check_scatter
+    from ..cli import _check_writable, check_plot_path
 
-    low, high = SCATTER_RANGE
-    if not low <= args.scatter <= high:
-        raise ValueError(f"--scatter must lie in [{low:g}, {high:g}], got {args.scatter:g}")
-    if not args.distance > 0.0:
-        raise ValueError(f"--distance must lie in (0, inf) m, got {args.distance:g}")
+    check_scatter(args.scatter)  # the case layer's checks (main names the options)
+    check_distances(args.distance)
     if not 2 <= args.seeds <= 10_000:
         raise ValueError(f"--seeds must lie in [2, 10000], got {args.seeds}")
     if args.area not in AREAS:
@@ -84,10 +82,7 @@ def _check(args: argparse.Namespace) -> None:
         raise ValueError(f"--fta-category must be 1, 2 or 3, got {args.fta_category}")
     if args.ns_class not in ("A", "B", "C", "D"):
         raise ValueError(f"--ns-class must be one of A, B, C, D, got {args.ns_class!r}")
-    if not 563.7 < args.sampling_rate <= 100e3:
-        raise ValueError(
-            f"--sampling-rate must lie in (563.7, 100000] Hz, got {args.sampling_rate:g}"
-        )
+    check_sampling_rate(args.sampling_rate)  # the case layer's range (the standard bands)
     if not 1 <= args.workers <= 64:
         raise ValueError(f"--workers must lie in [1, 64], got {args.workers}")
     if args.output is not None:

@@ -20,6 +20,7 @@ from ._dispersion import fundamental_wavenumber
 from ._halfspace import halfspace_compliance, rayleigh_pole
 from ._hankel import point_load_table, remainder_integrands, snapped_radius
 from ._layered import layered_compliance
+from ._materials import _MaterialProperties, _validate_medium
 from ._media import Medium, gamma_from_poisson, rayleigh_velocity_ratio
 from ._settings import DEFAULT_QUADRATURE, Quadrature
 from ._spectral import SpectralModel, slice_medium
@@ -59,49 +60,6 @@ def _settings(quadrature: Quadrature | None) -> Quadrature:
     return quadrature
 
 
-def _validate_medium(obj: object, *, layer: bool) -> None:
-    if layer:
-        check_positive("thickness", obj.thickness, unit="m")
-    check_positive("shear_wave_velocity", obj.shear_wave_velocity, unit="m/s")
-    check_range("poisson_ratio", obj.poisson_ratio, 0.0, 0.5, high_open=True)
-    check_positive("density", obj.density, unit="kg/m^3")
-    check_range("damping", obj.damping, 0.0, 0.5, high_open=True)
-
-
-class _MaterialProperties:
-    """Derived properties shared by HalfSpace and Layer."""
-
-    shear_wave_velocity: float
-    poisson_ratio: float
-    density: float
-    damping: float
-
-    @property
-    def shear_modulus(self) -> float:
-        """G = ρ v_S², Pa (undamped; the complex modulus is G (1 + 2iD))."""
-        return self.density * self.shear_wave_velocity**2
-
-    @property
-    def compressional_wave_velocity(self) -> float:
-        """v_P = v_S sqrt(2(1 − ν)/(1 − 2ν)), m/s (undamped)."""
-        nu = self.poisson_ratio
-        return self.shear_wave_velocity * math.sqrt(2.0 * (1.0 - nu) / (1.0 - 2.0 * nu))
-
-    @property
-    def rayleigh_wave_velocity(self) -> float:
-        """v_R from the Rayleigh equation of the undamped medium, m/s."""
-        return self.shear_wave_velocity * rayleigh_velocity_ratio(self.poisson_ratio)
-
-    def _medium(self, thickness: float = math.inf) -> Medium:
-        return Medium(
-            self.shear_modulus,
-            gamma_from_poisson(self.poisson_ratio),
-            self.density,
-            self.damping,
-            thickness,
-        )
-
-
 # --------------------------------------------------------------------------- shared methods
 class _SoilMethods:
     """The soil protocol: every method of HalfSpace and LayeredSoil the rest of railvib uses."""
@@ -133,7 +91,12 @@ class _SoilMethods:
             H_zz, m³/N: vertical displacement per vertical traction (time factor exp(+iωt)).
         """
         xi = as_real_array("xi", xi, unit="rad/m", low=0.0)
-        f = as_frequencies(f)
+        return self._surface_compliance(xi, as_frequencies(f))
+
+    def _surface_compliance(self, xi: object, f: object) -> np.ndarray:
+        """:meth:`surface_compliance` of arguments known to be in range (the engine's kernel,
+        :func:`railvib.pulses.moving_load_transfer`; no argument checks)."""
+        xi, f = np.asarray(xi, dtype=float), np.asarray(f, dtype=float)
         shape = _broadcast("xi", xi, "f", f)
         xi, f = np.broadcast_to(xi, shape), np.broadcast_to(f, shape)
         if np.any((xi == 0.0) & (f == 0.0)):
@@ -182,6 +145,14 @@ class _SoilMethods:
         """
         r = as_real_array("r", r, unit="m", low=0.0, low_open=True)
         f = as_frequencies(f, allow_zero=False)
+        return self._point_load_transfer(r, f, quadrature)
+
+    def _point_load_transfer(
+        self, r: object, f: object, quadrature: Quadrature | None = None
+    ) -> np.ndarray:
+        """:meth:`point_load_transfer` of arguments known to be in range (the engine's kernel,
+        :func:`railvib.soil.point_transfer_table`; no argument checks)."""
+        r, f = np.asarray(r, dtype=float), np.asarray(f, dtype=float)
         settings = _settings(quadrature)
         shape = _broadcast("r", r, "f", f)
         self._check_quadrature_damping("point_load_transfer")
@@ -285,6 +256,14 @@ class _SoilMethods:
         xi = as_real_array("xi", xi, unit="rad/m", low=0.0)
         f = as_frequencies(f)
         width = check_positive("width", width, unit="m")
+        return self._strip_compliance(xi, f, width, quadrature)
+
+    def _strip_compliance(
+        self, xi: object, f: object, width: float, quadrature: Quadrature | None = None
+    ) -> np.ndarray:
+        """:meth:`strip_compliance` of arguments known to be in range (the engine's kernel,
+        :mod:`railvib.support`; no argument checks)."""
+        xi, f, width = np.asarray(xi, dtype=float), np.asarray(f, dtype=float), float(width)
         settings = _settings(quadrature)
         shape = _broadcast("xi", xi, "f", f)
         xi_b, f_b = np.broadcast_to(xi, shape), np.broadcast_to(f, shape)
@@ -372,6 +351,12 @@ class _SoilMethods:
         """
         return 1.0 / self.strip_compliance(xi, f, width, quadrature=quadrature)
 
+    def _strip_stiffness(
+        self, xi: object, f: object, width: float, quadrature: Quadrature | None = None
+    ) -> np.ndarray:
+        """:meth:`strip_stiffness` without argument checks (the engine's kernel)."""
+        return 1.0 / self._strip_compliance(xi, f, width, quadrature)
+
     def winkler_fit(
         self,
         width: float,
@@ -405,9 +390,20 @@ class _SoilMethods:
         width = check_positive("width", width, unit="m")
         wavenumber = check_positive("wavenumber", wavenumber, unit="rad/m")
         low, high = _frequency_range(f_range)
-        static = self.strip_stiffness(wavenumber, 0.0, width, quadrature=quadrature)
+        return self._winkler_fit(width, wavenumber, (low, high), quadrature)
+
+    def _winkler_fit(
+        self,
+        width: float,
+        wavenumber: float,
+        f_range: tuple[float, float] = (2.0, 80.0),
+        quadrature: Quadrature | None = None,
+    ) -> tuple[float, float]:
+        """:meth:`winkler_fit` of arguments known to be in range (the engine's kernel)."""
+        low, high = f_range
+        static = self._strip_stiffness(wavenumber, 0.0, width, quadrature)
         f = np.linspace(low, high, _WINKLER_POINTS)
-        dynamic = self.strip_stiffness(wavenumber, f, width, quadrature=quadrature)
+        dynamic = self._strip_stiffness(wavenumber, f, width, quadrature)
         omega = 2.0 * np.pi * f
         damping = float(np.sum(omega * dynamic.imag) / np.sum(omega**2))
         return float(static.real), damping
