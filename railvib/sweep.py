@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validate import check_int, check_positive, check_range
+from ._validate import check_int
 
 #: Band columns of the tidy table: (CSV name, Prediction attribute), as ``predict --format csv``.
 COLUMNS = (
@@ -53,8 +53,6 @@ COLUMNS = (
 FMU_COLUMNS = ("v_total_m_per_s", "v_static_m_per_s", "v_dynamic_m_per_s")
 LOAD_COLUMN = "F_dynamic_N"
 CASE_COLUMNS = ("case", "speed_m_per_s", "speed_km_per_h", "distance_m", "stiffness_scatter")
-#: Allowed range of the support stiffness scatter q (formula 24), 1.
-SCATTER_RANGE = (0.0, 0.95)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -271,31 +269,26 @@ def _values(name: str, value: object) -> tuple[float, ...]:
 
 def _plan(*, scenario, speed, distance, stiffness_scatter, method, realisations, seed,
           points_per_band, fmu) -> _Plan:  # fmt: skip
+    from ._case import (
+        REALISATIONS_RANGE,
+        check_distances,
+        check_fmu_argument,
+        check_scatter,
+        check_speed,
+    )
     from .models import load_scenario
     from .passage import BandGrid
-    from .predict import speed_limit
 
     if not isinstance(scenario, str):
         raise ValueError(f"scenario must be the name of a scenario, got {scenario!r}")
     loaded = load_scenario(scenario)
-    limit = speed_limit(loaded.soil)
-    speeds = _values("speed", speed)
-    for v in speeds:
-        if not 0.0 < v < limit:
-            raise ValueError(
-                f"speed must lie in (0, {limit:.4g}) m/s (subsonic for the soil of scenario "
-                f"{scenario!r}), got {v:g} m/s"
-            )
-    distances = _values("distance", distance)
-    for x in distances:
-        check_positive("distance", x, unit="m")
-    scatters = _values("stiffness_scatter", stiffness_scatter)
-    for q in scatters:
-        check_range("stiffness_scatter", q, *SCATTER_RANGE)
+    speeds = tuple(check_speed(v, loaded.soil) for v in _values("speed", speed))
+    distances = tuple(float(check_distances(x)) for x in _values("distance", distance))
+    scatters = tuple(check_scatter(q) for q in _values("stiffness_scatter", stiffness_scatter))
     if method not in ("expectation", "monte-carlo"):
         raise ValueError(f"method must be 'expectation' or 'monte-carlo', got {method!r}")
-    realisations = check_int("realisations", realisations, 1, 100_000)
-    seed = check_int("seed", seed, 0, 2**31 - 1)
+    realisations = check_int("realisations", realisations, *REALISATIONS_RANGE)
+    seed = check_fmu_argument("seed", seed)  # the FMU's range: a sweep may run through it
     points_per_band = check_int("points_per_band", points_per_band, 1, 4096)
     path = None
     if fmu is not None:
