@@ -35,9 +35,7 @@ import numpy as np
 from scipy import special
 
 from ._settings import Quadrature
-from ._spectral import SpectralModel, taper
-
-_CHUNK_ELEMENTS = 400_000
+from ._spectral import SpectralModel, frequency_chunks, taper
 
 
 def wavenumber_map(xi: np.ndarray, centre: float, step: float, period: float) -> np.ndarray:
@@ -94,7 +92,7 @@ def remainder_integrands(
     limits = model.remainder_cutoff(settings.truncation)
     xi, weights = mapped_grid(centre, step, period, float(np.max(limits)))
     chunks = []
-    for index in _frequency_chunks(xi, limits):
+    for index in frequency_chunks(xi, limits):
         live = int(np.searchsorted(xi, limits[index[-1]], side="right"))
         nodes = xi[:live, None]
         weighted = model.weighted_remainder(nodes, index)
@@ -127,24 +125,6 @@ def point_load_table(
         )
     table /= 2.0 * np.pi
     return table + analytic_parts(model, r)
-
-
-def _frequency_chunks(xi: np.ndarray, limits: np.ndarray):
-    """Index arrays of consecutive frequencies (ascending), sized to bound memory."""
-    start = 0
-    count = limits.size
-    while start < count:
-        live = max(int(np.searchsorted(xi, limits[start], side="right")), 1)
-        width = max(1, _CHUNK_ELEMENTS // live)
-        stop = min(count, start + width)
-        # the chunk's node count is set by its highest frequency: shrink until it fits
-        while stop - start > 1:
-            nodes = int(np.searchsorted(xi, limits[stop - 1], side="right"))
-            if nodes * (stop - start) <= _CHUNK_ELEMENTS:
-                break
-            stop = start + max(1, (stop - start) // 2)
-        yield np.arange(start, stop)
-        start = stop
 
 
 def analytic_parts(model: SpectralModel, r: np.ndarray) -> np.ndarray:

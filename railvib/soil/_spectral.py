@@ -243,7 +243,7 @@ def _direct_columns(model, nodes, limits, which, weighted) -> np.ndarray:
     values = np.zeros((nodes.size, which.size), dtype=complex)
     order = np.argsort(limits[which], kind="stable")
     order = order[limits[which][order] > 0.0]  # a static half-space has no remainder
-    for block in _node_blocks(nodes, limits[which][order]):
+    for block in frequency_chunks(nodes, limits[which][order]):
         local = order[block]
         index = which[local]
         live = int(np.searchsorted(nodes, limits[index].max(), side="right"))
@@ -253,11 +253,15 @@ def _direct_columns(model, nodes, limits, which, weighted) -> np.ndarray:
     return values
 
 
-def _node_blocks(nodes: np.ndarray, sorted_limits: np.ndarray):
+def frequency_chunks(nodes: np.ndarray, sorted_limits: np.ndarray):
+    """Index arrays of consecutive frequencies, whose cut-offs ``sorted_limits`` ascend, sized
+    so that a chunk's frequencies times the ``nodes`` below its highest cut-off stay within
+    ``_CHUNK_ELEMENTS`` (memory of one evaluation of the kernel)."""
     start = 0
     while start < sorted_limits.size:
         live = max(int(np.searchsorted(nodes, sorted_limits[start], side="right")), 1)
         stop = min(sorted_limits.size, start + max(1, _CHUNK_ELEMENTS // live))
+        # the chunk's node count is set by its highest frequency: shrink until it fits
         while stop - start > 1:
             top = int(np.searchsorted(nodes, sorted_limits[stop - 1], side="right"))
             if top * (stop - start) <= _CHUNK_ELEMENTS:

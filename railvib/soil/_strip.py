@@ -49,7 +49,6 @@ from ._kernels import strip_kernels, strip_pole_kernel, strip_pole_kernel_2
 from ._settings import Quadrature
 from ._spectral import SpectralModel, tabulate_remainder
 
-_CHUNK_ELEMENTS = 400_000
 _PAIR_CHUNK = 400_000
 #: Intervals above ξ_y integrated in u = sqrt(ξ² − ξ_y²); above them Gauss–Legendre in ξ
 #: with FAR_GAUSS_POINTS points per interval.
