@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from ._files import write_atomically
 from ._validate import check_positive
 
 #: Bytes counted for a cached value that holds no arrays (a scenario, a small object).
@@ -189,8 +190,6 @@ class Cache:
         The file's bytes depend only on the stored arrays and ``version`` (no time stamps),
         so equal tables give equal files.
         """
-        from ._files import write_atomically
-
         path = Path(path)
         if path.suffix != ".npz":
             raise ValueError(f"path must end in .npz, got {str(path)!r}")
@@ -206,9 +205,11 @@ class Cache:
         return write_atomically(path, lambda stream: _write_npz(stream, arrays))
 
     def load(self, path: str | Path, *, version: str | None = None) -> int:
-        """Add the results of an ``.npz`` file written by :meth:`save`; returns their number.
+        """Add the results of an ``.npz`` file written by :meth:`save` that are not held yet;
+        returns their number.
 
-        With ``version``, a file saved with another version adds nothing (returns 0).
+        With ``version``, a file saved with another version adds nothing (returns 0). A key
+        already held is not read again (keys are made of everything the value depends on).
         """
         path = Path(path)
         if not path.is_file():
@@ -220,8 +221,9 @@ class Cache:
                 if version is not None and saved != version:
                     return 0
                 for name in data.files:
-                    if name.startswith(_KEY_PREFIX):
-                        self._store(name[len(_KEY_PREFIX) :], np.array(data[name]))
+                    key = name[len(_KEY_PREFIX) :]
+                    if name.startswith(_KEY_PREFIX) and key not in self._entries:
+                        self._store(key, np.array(data[name]))
                         count += 1
         except (OSError, ValueError, zipfile.BadZipFile) as error:
             raise ValueError(f"{path}: not a table file written by railvib ({error})") from None
