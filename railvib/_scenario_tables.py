@@ -18,6 +18,7 @@ import logging
 from collections.abc import Sequence
 from pathlib import Path
 
+from ._files import write_text_atomically
 from .soil._store import CODE_VERSION, load_tables, save_tables
 
 _LOG = logging.getLogger("railvib")
@@ -94,8 +95,6 @@ def write_scenario_tables(
     passage_signal(**arguments, distance=distances[0], sampling_rate=sampling_rate)
     path.parent.mkdir(parents=True, exist_ok=True)
     save_tables(path)
-    from ._files import write_text_atomically
-
     write_text_atomically(record, json.dumps(stamp, indent=1) + "\n")
     clear_caches()
     return path, True
