@@ -108,14 +108,14 @@ def prepare_tables(models: Path = ROOT / "models") -> list[Path]:
 
     Each holds the soil tables of a prediction at the FMU's default train speed and at the
     FMU's default distance and the scenario's distances, and of the passage signal at the
-    default distance (:mod:`railvib._scenario_tables`). The FMU bundles them with ``models/``
+    default distance (:mod:`railvib.io.scenario_tables`). The FMU bundles them with ``models/``
     and the library loads them with the scenario, so neither computes them at start-up. Returns
     the files (re)written.
     """
     from railvib_fmu_spec import DEFAULT_DISTANCE, DEFAULT_SPEED, SIGNAL_SAMPLING_RATE
 
-    from railvib._scenario_tables import write_scenario_tables
-    from railvib.models import list_models, load_scenario, using_models
+    from railvib.analyses.table_builder import write_scenario_tables
+    from railvib.io.models import list_models, load_scenario, using_models
 
     written = []
     with using_models(models):

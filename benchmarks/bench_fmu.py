@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"build: {time.perf_counter() - started:.2f} s ({fmu.stat().st_size / 1e3:.0f} kB)"
             )
         fmu = fmu.resolve()
-        print(f"Python {sys.version.split()[0]}, FMU {fmu}")
+        print(f"Python {sys.version.split()[0]}, FMU {fmu.name} (built in a temporary folder)")
         for scenario in ("standard", "site_w"):
             t = _fresh([__file__, "--measure-start", str(fmu), scenario])
             print(

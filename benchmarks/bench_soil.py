@@ -1,4 +1,4 @@
-"""Benchmark of railvib.soil: time and reached accuracy of the wavenumber integrals.
+"""Benchmark of railvib.physics.soil: time and reached accuracy of the wavenumber integrals.
 
     python benchmarks/bench_soil.py [--quick]
 
@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from railvib.soil import HalfSpace, Layer, LayeredSoil, Quadrature, transfer_cache
+from railvib.physics.soil import HalfSpace, Layer, LayeredSoil, Quadrature, transfer_cache
 
 
 def soils() -> dict[str, object]:

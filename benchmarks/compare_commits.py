@@ -200,7 +200,7 @@ def _time_calls(tree: Path) -> None:
 
     sys.path.insert(0, str(tree))
     import railvib
-    import railvib._memo as memo
+    import railvib.base.memo as memo
 
     forget = getattr(memo, "forget_results", lambda: None)  # the base has no result cache
     scenario = railvib.load_scenario("site_w")

@@ -39,9 +39,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import railvib  # noqa: E402
-from railvib._memo import forget_results  # noqa: E402
-from railvib.models import load_scenario  # noqa: E402
-from railvib.passage import BandGrid  # noqa: E402
+from railvib.base.memo import forget_results  # noqa: E402
+from railvib.base.wavenumber import WavenumberQuadrature  # noqa: E402
+from railvib.io.models import load_scenario  # noqa: E402
+from railvib.physics.passage import BandGrid  # noqa: E402
 
 ROWS: list[tuple[str, str, str, str]] = []
 
@@ -105,7 +106,7 @@ def track_cases(repeats: int) -> None:
     f = np.linspace(1.0, 250.0, 500)
     speed = 160 / 3.6
     for support in ("winkler", "continuous"):
-        fine = railvib.WavenumberQuadrature().refined(2)
+        fine = WavenumberQuadrature().refined(2)
         reference = railvib.track_stiffness(track, soil, f, support=support, quadrature=fine)
 
         def quantities(support=support):
@@ -131,7 +132,7 @@ def soil_cases(repeats: int) -> None:
     r = np.array([3.0, 5.0, 10.0, 20.0, 30.0, 50.0])[:, None]
     f = np.linspace(1.0, 250.0, 500)[None, :]
     seconds, peak = measure(lambda: soil.point_load_transfer(r, f), repeats=repeats, cold=True)
-    from railvib.soil import DEFAULT_QUADRATURE
+    from railvib.physics.soil import DEFAULT_QUADRATURE
 
     fine = soil.point_load_transfer(r, f, quadrature=DEFAULT_QUADRATURE.refined(2))
     error = np.max(np.abs(soil.point_load_transfer(r, f) / fine - 1))
@@ -249,7 +250,7 @@ def scaling_cases(quick: bool) -> None:
 def cold_soil_cases(repeats: int) -> None:
     """Cold predict on soils no cache has seen (issue 13): a user's layered soil and a
     half-space, 3 distances, expectation method."""
-    from railvib.soil import HalfSpace, Layer, LayeredSoil
+    from railvib.physics.soil import HalfSpace, Layer, LayeredSoil
 
     scenario = load_scenario("site_w")
     soils = {

@@ -91,7 +91,7 @@ def plot(results: dict, path: Path) -> None:
     colours = ["tab:blue", "tab:red", "tab:green"]
     widths = [3.0, 1.2, 1.5]  # paper drawn wide: iso3095 equals it below 0.4 m wavelength
     fig, axes = plt.subplots(2, 2, figsize=(12, 9))
-    f = railvib.bands.nominal_centres()
+    f = railvib.physics.bands.nominal_centres()
 
     ax = axes[0, 0]
     for kmh, style in ((160, "-"), (100, "--")):
@@ -153,7 +153,7 @@ def plot(results: dict, path: Path) -> None:
 
 def summary(results: dict) -> None:
     """Print the numbers docs/validation.md quotes."""
-    f = railvib.bands.nominal_centres()
+    f = railvib.physics.bands.nominal_centres()
     ranges = {"1-6.3 Hz": (1, 6.3), "8-63 Hz": (8, 63), "80-250 Hz": (80, 250)}
     for kmh in (100, 160):
         for label in inputs(kmh):

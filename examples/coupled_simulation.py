@@ -227,7 +227,7 @@ def plot(result: dict, path: Path, *, natural_frequency: float, damping_ratio: f
 
 def summary(result: dict, *, natural_frequency: float, passage_start: float) -> dict:
     """Peak values, the transmissibility peak and what the ground did before the passage."""
-    from railvib.assess import floor_ground_kb
+    from railvib.analyses.assess import floor_ground_kb
 
     f, ratio = transmissibility(result)
     live = (f >= 1.0) & (f <= 100.0)

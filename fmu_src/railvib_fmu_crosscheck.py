@@ -137,16 +137,17 @@ def check_submission(model: Path) -> list[str]:
 
 
 def simulate(fmu: str, options_file: str, result_file: str) -> None:
-    """Simulate ``fmu`` with fmpy at the ``.opt`` settings; write the reference's columns."""
-    from fmpy import simulate_fmu
+    """Simulate ``fmu`` with fmpy at the ``.opt`` settings (railvib's fmpy driver, loaded by
+    its path); write the reference's columns."""
     from fmpy.util import read_ref_opt_file, write_csv
+    from railvib_fmu_run import load_driver
 
     options = read_ref_opt_file(options_file)
-    result = simulate_fmu(
+    result = load_driver().time_series(
         fmu,
         start_time=options["StartTime"],
         stop_time=options["StopTime"],
-        output_interval=options["StepSize"],
+        step=options["StepSize"],
         output=list(COLUMNS),
     )
     write_csv(result_file, result)
@@ -194,4 +195,5 @@ reference to RelTol; `build_fmu.py --cross-check` checks it with fmpy.
 if __name__ == "__main__":
     if len(sys.argv) != 5 or sys.argv[1] != "simulate":
         raise SystemExit("usage: railvib_fmu_crosscheck.py simulate FMU OPT CSV")
+    sys.path.insert(0, str(Path(__file__).resolve().parent))  # the runner (not railvib)
     simulate(*sys.argv[2:])

@@ -133,7 +133,7 @@ def guarded_string_setter(set_strings, refuse):
 
 #: The shells around railvib's engine (command line, figures, plots, Dask sweeps): the FMU never
 #: runs them, and importing them would cost a host matplotlib and dask at every start.
-SHELL_MODULES = ("cli", "figures", "plotting", "_sweep_cli", "_sweep_fmu", "assess._cli")
+SHELL_MODULES = ("shells", "analyses.sweep_fmu")
 
 
 def import_everything(package) -> list[str]:

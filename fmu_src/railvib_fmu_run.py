@@ -15,12 +15,13 @@ status; otherwise the messages are printed to stderr and the exit status is 1.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
-import math
-import shutil
 import sys
 from pathlib import Path
 
+#: The name the driver is loaded under (not a railvib module name).
+DRIVER_MODULE = "railvib_fmu_driver"
 #: fmi2Status values from which a logged message counts as a failure (error, fatal).
 FAILURE_STATUS = 3
 
@@ -57,64 +58,24 @@ def fmu_railvib_file() -> str | None:
     return files[-1] if files else None
 
 
+def load_driver():
+    """railvib's fmpy driver (``railvib/analyses/fmu_driver.py``), loaded by its path: it
+    imports only the standard library and fmpy, so railvib is not imported from this tree."""
+    path = Path(__file__).resolve().parent.parent / "railvib" / "analyses" / "fmu_driver.py"
+    found = sys.modules.get(DRIVER_MODULE)
+    if found is not None:
+        return found
+    spec = importlib.util.spec_from_file_location(DRIVER_MODULE, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[DRIVER_MODULE] = module
+    spec.loader.exec_module(module)
+    return module
+
+
 def simulate(fmu: str | Path, start_values: dict[str, object], *, stop_time: float = 1.0) -> dict:
-    """Run ``fmu`` from 0 to ``stop_time`` in one communication step; return a report dict.
-
-    The report holds the outputs and the Real/Integer parameters at the last time, the last
-    time and whether it equals the stop time (fmpy stops early, without an exception, when a
-    step returns fmi2Discard), every logged message, a failure of an FMI call (``error``), and
-    the file railvib was imported from.
-    """
-    from fmpy import extract, read_model_description, simulate_fmu
-
-    fmu = Path(fmu).resolve()
-    model_description = read_model_description(str(fmu))
-    variables = model_description.modelVariables
-    outputs = [v.name for v in variables if v.causality == "output"]
-    parameters = [v.name for v in variables if v.causality == "parameter" and v.type != "String"]
-    messages: list[dict] = []
-
-    def logger(_environment, _instance, status, category, message):
-        messages.append(
-            {
-                "status": int(status),
-                "category": (category or b"").decode("utf-8", "replace"),
-                "message": (message or b"").decode("utf-8", "replace"),
-            }
-        )
-
-    unzipdir = extract(str(fmu))
-    report: dict = {
-        "fmu": str(fmu),
-        "unzipdir": str(Path(unzipdir).resolve()),
-        "start_values": start_values,
-        "stop_time": stop_time,
-        "last_time": None,
-        "complete": False,
-        "outputs": {},
-        "parameters": {},
-        "messages": messages,
-        "error": None,
-    }
-    try:
-        result = simulate_fmu(
-            unzipdir,
-            start_values=start_values,
-            output=outputs + parameters,
-            stop_time=stop_time,
-            output_interval=stop_time,
-            debug_logging=True,
-            logger=logger,
-        )
-        last = result[-1]
-        report["last_time"] = float(last["time"])
-        report["complete"] = math.isclose(report["last_time"], stop_time)
-        report["outputs"] = {name: float(last[name]) for name in outputs}
-        report["parameters"] = {name: float(last[name]) for name in parameters}
-    except Exception as error:  # an FMI call failed: report it, do not hide it
-        report["error"] = f"{type(error).__name__}: {error}"
+    """The driver's :func:`simulate` report, with the file railvib was imported from."""
+    report = load_driver().simulate(fmu, start_values, stop_time=stop_time)
     report["railvib_file"] = fmu_railvib_file()
-    shutil.rmtree(unzipdir, ignore_errors=True)
     return report
 
 

@@ -1,6 +1,6 @@
 """RailVib: the railvib prediction as an FMI 2.0 co-simulation slave (pythonfmu 0.7).
 
-A thin shell over :func:`railvib.predict` and :func:`railvib.signal.passage_signal`: the
+A thin shell over :func:`railvib.predict` and :func:`railvib.engine.signal.passage_signal`: the
 parameters are the arguments of one prediction (train speed, stiffness scatter, receiver
 distance, scenario, vehicle overrides, Monte-Carlo settings), the outputs its one-third-octave
 band spectra and the ground velocity and acceleration of one passage in simulation time
@@ -74,6 +74,7 @@ from railvib_fmu_host import HostLogger, finalise_before_unloading, guarded_stri
 from railvib_fmu_host import import_everything as _import_package
 from railvib_fmu_spec import (
     AXLE_BOX,
+    CASE_NUMBERS,
     MODEL_NAME,
     N_BANDS,
     OUTPUTS,
@@ -88,12 +89,13 @@ from railvib_fmu_spec import (
 )
 
 import railvib
-from railvib._case import check_fmu_argument, check_scenario_name
-from railvib.assess import kb_f, vdb_max
-from railvib.bands import band_centres
-from railvib.excitation import roughness_spectrum
-from railvib.models import ENVIRONMENT_VARIABLE, list_models, load_scenario, using_models
-from railvib.signal import passage_signal
+from railvib.analyses.assess import kb_f, vdb_max
+from railvib.engine.case import check_fmu_argument, check_scenario_name, fmu_case
+from railvib.engine.excitation import roughness_spectrum
+from railvib.engine.predict import predict_case
+from railvib.engine.signal import passage_signal_case
+from railvib.io.models import ENVIRONMENT_VARIABLE, list_models, load_scenario, using_models
+from railvib.physics.bands import band_centres
 
 _TYPES = {"Real": Real, "Integer": Integer, "String": String}
 
@@ -174,7 +176,7 @@ KB_TAIL = 1.0
 
 
 class _Passage:
-    """The signal behind v_ground with its assessment values (railvib.assess).
+    """The signal behind v_ground with its assessment values (railvib.analyses.assess).
 
     ``KB_F`` at seconds ``tau`` into the passage window: the running KB_F of the signal,
     evaluated over the window and :data:`KB_TAIL` of silence after it, linear between samples,
@@ -282,6 +284,7 @@ class RailVib(_Logging, Fmi2Slave):
         self._time = 0.0  # the last communication point, s
         self._tau = 0.0  # seconds into the passage window then (passage_start of that point)
         self._computed_key: tuple | None = None
+        self._case_of: tuple | None = None  # (key, the case of those values)
         self._failure: tuple[tuple, str] | None = None
         self._signal = None
         self._signal_key: tuple | None = None
@@ -445,7 +448,7 @@ class RailVib(_Logging, Fmi2Slave):
     def _checked(self, parameter, value: object) -> object:
         """``value`` of ``parameter`` as accepted; ValueError naming it, the value and the range.
 
-        Numbers are checked by the case layer (``railvib._case.check_fmu_argument``, the check
+        Numbers are checked by the case layer (``railvib.engine.case.check_fmu_argument``, the check
         of :func:`railvib.fmu_case`) under the variable's name; a String must be FMI text of at
         most :data:`STRING_LIMIT` characters, then a scenario name of this FMU or a spectrum.
         """
@@ -554,7 +557,7 @@ class RailVib(_Logging, Fmi2Slave):
             signal = _Passage(self._timed("the ground-velocity signal", self._synthesise))
         except Exception as error:
             message = (
-                f"railvib.signal.passage_signal refused the parameters ({self._describe()}): "
+                f"railvib.passage_signal refused the parameters ({self._describe()}): "
                 f"{type(error).__name__}: {error}; v_ground and a_ground read 0 "
                 "(the next fmi2DoStep returns fmi2Discard)"
             )
@@ -577,20 +580,22 @@ class RailVib(_Logging, Fmi2Slave):
             self._log(f"took {what} for {self._describe()} from railvib's cache")
         return result
 
-    def _arguments(self) -> dict:
-        """The railvib arguments shared by the prediction and the signal."""
+    def _case(self):
+        """The case of the current parameter values, made by the case layer
+        (:func:`railvib.engine.case.fmu_case`) once per change of them (the prediction and the
+        signal of the same values share it)."""
+        key = self._key()
+        if self._case_of is not None and self._case_of[0] == key:
+            return self._case_of[1]
         values = self._values
-        return {
-            "scenario": self._scenario(values["scenario"]),
-            "speed": values["train_speed"],
-            "stiffness_scatter": values["stiffness_scatter"],
-            "distance": values["distance"],
-            "wheelset_mass": values["wheelset_mass"] or None,
-            "axle_load": values["axle_load"] or None,
-            "seed": values["seed"],
-            "unevenness": self._roughness[values["unevenness"]],
-            "axle_box_acceleration": self._axle_box(),
-        }
+        case = fmu_case(
+            scenario=self._scenario(values["scenario"]),
+            **{parameter.argument: values[parameter.name] for parameter in CASE_NUMBERS},
+            unevenness=self._roughness[values["unevenness"]],
+            axle_box_acceleration=self._axle_box(),
+        )
+        self._case_of = (key, case)
+        return case
 
     def _axle_box(self):
         """The axle-box accelerations (m/s2) per band, or None where all are 0 (not used)."""
@@ -598,19 +603,14 @@ class RailVib(_Logging, Fmi2Slave):
         return values if np.any(values > 0.0) else None
 
     def _synthesise(self):
-        """The ground-velocity signal of the current parameters (railvib.signal)."""
-        signal = passage_signal(**self._arguments(), sampling_rate=SIGNAL_SAMPLING_RATE)
+        """The ground-velocity signal of the current parameters (railvib.engine.signal)."""
+        signal = passage_signal_case(self._case(), sampling_rate=SIGNAL_SAMPLING_RATE)
         if not (np.all(np.isfinite(signal.velocity)) and np.all(np.isfinite(signal.acceleration))):
             raise ValueError("the ground-velocity signal is not finite")
         return signal
 
     def _predict(self) -> dict:
-        realisations = self._values["realisations"]
-        prediction = railvib.predict(
-            **self._arguments(),
-            method="monte-carlo" if realisations > 0 else "expectation",
-            realisations=max(realisations, 1),
-        )
+        prediction = predict_case(self._case())
         outputs = {
             "total": np.array(prediction.total, dtype=float).reshape(N_BANDS),
             "dynamic": np.array(prediction.dynamic, dtype=float).reshape(N_BANDS),

@@ -4,7 +4,7 @@ One table (:data:`PARAMETERS`, :data:`OUTPUTS`) drives the slave's variable regi
 the attributes that pythonfmu 0.7 cannot write itself (``unit``, ``min``, ``max``,
 ``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``). It holds FMI metadata only: each
 parameter names the case argument it maps to, and its range (min/max) and the check of its
-values, with their messages, are the case layer's (``railvib._case.FMU_LIMITS``,
+values, with their messages, are the case layer's (``railvib.engine.case.FMU_LIMITS``,
 ``check_fmu_argument``), the same that :func:`railvib.fmu_case` applies.
 
 Kept apart from ``railvib_fmu.py`` so that the build script, the tests and the README table can
@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from xml.etree.ElementTree import Element, SubElement
 
-from railvib._case import FMU_LIMITS
+from railvib.engine.options import FMU_LIMITS, OPTION
 
 #: Model name and FMI model identifier (the shared library is binaries/<platform>/RailVib.so).
 MODEL_NAME = "RailVib"
@@ -60,8 +60,9 @@ class Parameter:
     """One parameter of the FMU.
 
     ``kind`` is the FMI type (``Real``, ``Integer`` or ``String``); ``argument`` the case
-    argument the parameter maps to (the key of its range in ``railvib._case.FMU_LIMITS``;
-    String parameters have no range). ``tunable`` parameters may change between steps; the
+    option the parameter maps to (``railvib.engine.options.OPTIONS``: its SI unit is the
+    parameter's unit unless one is given; its FMU range, ``FMU_LIMITS``, the parameter's
+    min/max; String parameters have no range). ``tunable`` parameters may change between steps; the
     others only before initialisation.
     """
 
@@ -74,9 +75,14 @@ class Parameter:
     tunable: bool = False
     display_unit: str | None = None
 
+    def __post_init__(self) -> None:
+        option = OPTION.get(self.argument)
+        if self.unit is None and option is not None and self.kind == "Real":
+            object.__setattr__(self, "unit", option.unit or "1")  # the declaration's SI unit
+
     @property
     def limits(self):
-        """The range of the values (``railvib._case.Limits``), or None (a String)."""
+        """The range of the values (``railvib.engine.case.Limits``), or None (a String)."""
         return FMU_LIMITS.get(self.argument) if self.kind != "String" else None
 
     def format(self, value: object) -> str:
@@ -97,7 +103,6 @@ PARAMETERS: tuple[Parameter, ...] = (
         "Train speed v_T (160 km/h = 44.44 m/s); must also stay below 0.85 of the slowest "
         "shear-wave velocity of the scenario's soil",
         argument="speed",
-        unit="m/s",
         tunable=True,
         display_unit="km/h",
     ),
@@ -107,7 +112,6 @@ PARAMETERS: tuple[Parameter, ...] = (
         0.5,
         "Scatter q of the track-support stiffness: k_0 (1 + q rand), rand uniform in (-1, 1)",
         argument="stiffness_scatter",
-        unit="1",
         tunable=True,
     ),
     Parameter(
@@ -116,7 +120,6 @@ PARAMETERS: tuple[Parameter, ...] = (
         DEFAULT_DISTANCE,
         "Distance x of the receiver from the track centre line",
         argument="distance",
-        unit="m",
         tunable=True,
     ),
     Parameter(
@@ -133,7 +136,6 @@ PARAMETERS: tuple[Parameter, ...] = (
         0.0,
         "Unsprung mass per axle m_W; 0 = the scenario's vehicle",
         argument="wheelset_mass",
-        unit="kg",
     ),
     Parameter(
         "axle_load",
@@ -141,7 +143,6 @@ PARAMETERS: tuple[Parameter, ...] = (
         0.0,
         "Static axle load F_0; 0 = the scenario's vehicle",
         argument="axle_load",
-        unit="N",
         display_unit="kN",
     ),
     Parameter(
@@ -194,13 +195,19 @@ PARAMETERS += (
             "f_centre[i]); all 0 = not used, else the dynamic load of each band is m_W a and "
             "unevenness must be 'paper'",
             argument="axle_box_acceleration",
-            unit="m/s2",
         )
         for i in range(1, N_BANDS + 1)
     ),
 )
 
 PARAMETER = {parameter.name: parameter for parameter in PARAMETERS}
+#: The numeric parameters that are arguments of the case layer's ``fmu_case`` one to one.
+CASE_NUMBERS = tuple(
+    parameter
+    for parameter in PARAMETERS
+    if parameter.kind != "String"
+    and parameter.argument not in ("passage_start", "axle_box_acceleration")
+)
 #: The axle-box acceleration parameters, band by band.
 AXLE_BOX = tuple(f"axle_box_acceleration[{i}]" for i in range(1, N_BANDS + 1))
 
@@ -273,7 +280,8 @@ OUTPUTS: tuple[Output, ...] = (
         "KB_F",
         "1",
         "DIN 4150-2 / DIN 45669-1 weighted vibration strength KB_F(t) of v_ground: KB-weighted "
-        "velocity over 1 mm/s, exponential running rms with tau = 0.125 s (railvib.assess.kb_f)",
+        "velocity over 1 mm/s, exponential running rms with tau = 0.125 s "
+        "(railvib.analyses.assess.kb_f)",
         banded=False,
         continuous=True,
     ),
@@ -287,7 +295,7 @@ OUTPUTS: tuple[Output, ...] = (
         "VdB_max",
         "dB",
         "FTA velocity level of v_ground, maximum over the passage: 20 log10(v_rms / 1 uin/s), "
-        "v_rms over a running 1 s window (railvib.assess.vdb_max)",
+        "v_rms over a running 1 s window (railvib.analyses.assess.vdb_max)",
         banded=False,
     ),
 )

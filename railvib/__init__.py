@@ -1,46 +1,58 @@
 """railvib: frequency-domain model of train-induced ground vibration (Auersch 2022).
 
-The public API is re-exported here; the modules behind it are one per physical part, under a
-case layer (the arguments resolved and checked once), a sources layer (one axle's spectra) and
-one in-memory cache (:func:`clear_caches`, :func:`cache_info`); docs/architecture.md draws them.
+The public API is re-exported here (``__all__``: what a user calls). Behind it the code is in
+packages by layer, each importing only the ones below it (docs/architecture.md draws them)::
+
+    shells     railvib.shells     the command line, the paper's figures, plotting
+    analyses   railvib.analyses   assessment (DIN 4150-2, FTA, NS 8176), sweeps on Dask
+    engine     railvib.engine     the case layer (options declared once), sources, predict, signal
+    io         railvib.io         model files (TOML) -> Scenario, measured data, scenario tables
+    physics    railvib.physics    a module per physical part: track, vehicle, soil/, pulses, ...
+    base       railvib.base       checks, THE cache, atomic files, progress, quadrature
+
 All quantities are SI (m, s, N, kg, Hz for frequencies); complex results use exp(+iωt).
 """
 
-from . import bands
-from ._case import Case, SignalCase, fmu_case
-from ._memo import cache_info, clear_caches
-from ._validate import ArgumentError
-from ._wavenumber import WavenumberQuadrature
-from .bands import BandGrid
-from .interaction import force_transfer, stiffness_transfer, vehicle_track_transfer
-from .irregularity import IrregularitySpectra
-from .models import Scenario, list_models, load_scenario, load_soil, load_track, load_vehicle
-from .predict import Prediction, predict, predict_case
-from .pulses import ExcitationPoints
-from .signal import PassageSignal, passage_signal, passage_signal_case
-from .soil import HalfSpace, Layer, LayeredSoil
-from .support import CallableSupport, ContinuousSupport, WinklerSupport
-from .sweep import SweepResult, sweep
-from .track import Beam, Coupling, Track, ballast_track, single_beam_track
-from .track_response import (
-    static_track_stiffness,
-    stiffness_variation_filter,
-    support_filter,
-    track_compliance,
-    track_force_transfer,
-    track_stiffness,
-)
-from .vehicle import Vehicle
+from .analyses import assess
+from .analyses.sweep import SweepResult, sweep
+from .base.memo import cache_info, clear_caches
+from .base.validate import ArgumentError
+
+# Importable as attributes too (they were public before; examples and scripts use them), but
+# not the public face: the engine's entries live in railvib.engine, the parts in railvib.physics.
+from .engine.case import Case as Case
+from .engine.case import SignalCase as SignalCase
+from .engine.case import fmu_case as fmu_case
+from .engine.predict import Prediction, predict
+from .engine.predict import predict_case as predict_case
+from .engine.signal import PassageSignal, passage_signal
+from .engine.signal import passage_signal_case as passage_signal_case
+from .io.models import Scenario, list_models, load_scenario, load_soil, load_track, load_vehicle
+from .physics import bands as bands
+from .physics.bands import BandGrid
+from .physics.interaction import force_transfer
+from .physics.interaction import stiffness_transfer as stiffness_transfer
+from .physics.interaction import vehicle_track_transfer as vehicle_track_transfer
+from .physics.irregularity import IrregularitySpectra
+from .physics.pulses import ExcitationPoints as ExcitationPoints
+from .physics.soil import HalfSpace, Layer, LayeredSoil
+from .physics.support import CallableSupport as CallableSupport
+from .physics.support import ContinuousSupport as ContinuousSupport
+from .physics.support import WinklerSupport
+from .physics.track import Beam as Beam
+from .physics.track import Coupling as Coupling
+from .physics.track import Track, ballast_track
+from .physics.track import single_beam_track as single_beam_track
+from .physics.track_response import static_track_stiffness as static_track_stiffness
+from .physics.track_response import stiffness_variation_filter as stiffness_variation_filter
+from .physics.track_response import support_filter, track_stiffness
+from .physics.track_response import track_compliance as track_compliance
+from .physics.track_response import track_force_transfer as track_force_transfer
+from .physics.vehicle import Vehicle
 
 __all__ = [
     "ArgumentError",
     "BandGrid",
-    "Beam",
-    "CallableSupport",
-    "Case",
-    "ContinuousSupport",
-    "Coupling",
-    "ExcitationPoints",
     "HalfSpace",
     "IrregularitySpectra",
     "Layer",
@@ -48,17 +60,14 @@ __all__ = [
     "PassageSignal",
     "Prediction",
     "Scenario",
-    "SignalCase",
     "SweepResult",
     "Track",
     "Vehicle",
-    "WavenumberQuadrature",
     "WinklerSupport",
+    "assess",
     "ballast_track",
-    "bands",
     "cache_info",
     "clear_caches",
-    "fmu_case",
     "force_transfer",
     "list_models",
     "load_scenario",
@@ -66,18 +75,9 @@ __all__ = [
     "load_track",
     "load_vehicle",
     "passage_signal",
-    "passage_signal_case",
     "predict",
-    "predict_case",
-    "single_beam_track",
-    "static_track_stiffness",
-    "stiffness_transfer",
-    "stiffness_variation_filter",
     "support_filter",
     "sweep",
-    "track_compliance",
-    "track_force_transfer",
     "track_stiffness",
-    "vehicle_track_transfer",
 ]
 __version__ = "0.1.0"

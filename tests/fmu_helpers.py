@@ -3,7 +3,7 @@
 - :func:`build_fmu` builds the FMU with ``build_fmu.py`` in a separate process (so the test
   process never imports the slave from ``fmu_src/``);
 - :class:`Slave` drives one FMU instance through fmpy's low-level ``FMU2Slave`` and collects
-  every message it logs;
+  every message it logs (railvib's one fmpy driver, ``railvib/analyses/fmu_driver.py``);
 - :func:`run_fresh` runs a command in a fresh Python process (``python -P``, a temporary working
   directory, no PYTHONPATH), so that the FMU imports the railvib bundled in its resources;
 - :func:`reference` is the prediction of the source tree's railvib for FMU parameter values.
@@ -16,13 +16,11 @@ FMU with libcosimpy, outputs in JSON).
 from __future__ import annotations
 
 import functools
-import itertools
 import json
 import os
 import subprocess
 import sys
 import time
-from ctypes import byref
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -43,8 +41,6 @@ DEFAULTS = {
     "realisations": 0,
     "seed": 1,
 }
-
-FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = range(5)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -210,7 +206,7 @@ def _predict(**parameters) -> dict:
     import numpy as np
 
     import railvib
-    from railvib.models import load_scenario
+    from railvib.io.models import load_scenario
 
     values = {**DEFAULTS, **parameters}
     prediction = railvib.predict(
@@ -237,7 +233,7 @@ def _predict(**parameters) -> dict:
 
 def signal_arguments(**parameters) -> dict:
     """The passage_signal arguments of FMU parameter values (the signal behind v_ground)."""
-    from railvib.models import load_scenario
+    from railvib.io.models import load_scenario
 
     values = {**DEFAULTS, **parameters}
     return {
@@ -283,123 +279,34 @@ def assert_outputs_equal(outputs: dict, expected: dict, *, rtol: float = 1e-12) 
 # fmpy's native logger proxy (which formats the variadic message) keeps ONE Python logger for
 # the process: the one installed last gets the messages of every instance. So all instances
 # share one logger, which files each message under the instance name it carries.
-_MESSAGES: dict[str, list[tuple[int, str, str]]] = {}
-_LOGGER: list = []
-_COUNTER = itertools.count(1)
+def _driver():
+    """railvib's fmpy driver, loaded by its path as the FMU runner loads it (this module runs in
+    fresh processes that must not import railvib from the source tree)."""
+    sys.path.insert(0, str(ROOT / "fmu_src"))
+    try:
+        from railvib_fmu_run import load_driver
+    finally:
+        sys.path.remove(str(ROOT / "fmu_src"))
+    return load_driver()
 
 
-def fmu_messages(name: str) -> list[tuple[int, str, str]]:
-    """Every message logged by instances named ``name`` (with any number), also failed ones."""
-    return [m for key, found in _MESSAGES.items() if key.startswith(f"{name}-") for m in found]
+_DRIVER = _driver()
+#: One FMU instance driven through fmpy's FMU2Slave, its messages collected (the driver's).
+Slave = _DRIVER.Slave
+#: Every message logged by instances named ``name`` (with any number), also failed ones.
+fmu_messages = _DRIVER.messages_of
+FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = (
+    _DRIVER.FMI_OK,
+    _DRIVER.FMI_WARNING,
+    _DRIVER.FMI_DISCARD,
+    _DRIVER.FMI_ERROR,
+    _DRIVER.FMI_FATAL,
+)
 
 
-def _file_message(_environment, instance, status, category, message) -> None:
-    name = (instance or b"").decode("utf-8", "replace")
-    _MESSAGES.setdefault(name, []).append(
-        (int(status), (category or b"").decode(), (message or b"").decode("utf-8", "replace"))
-    )
-
-
-class Slave:
-    """One instance of the FMU in ``unzipdir``, with its log messages collected.
-
-    ``messages`` holds (status, category, text) tuples; debug logging is on so that pythonfmu
-    passes every message on. ``step`` returns the fmi2Status of fmi2DoStep instead of raising.
-    The instance name is ``name`` with a unique number (messages are filed by instance name).
-    """
-
-    def __init__(self, unzipdir: Path, model_description, name: str = "instance"):
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (
-            FMU2Slave,
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-        )
-        from fmpy.logging import addLoggerProxy
-
-        self.name = f"{name}-{next(_COUNTER)}"
-        self.messages = _MESSAGES.setdefault(self.name, [])
-        self.variables = {v.name: v for v in model_description.modelVariables}
-        self.time = 0.0
-        if not _LOGGER:
-            _LOGGER.append(fmi2CallbackLoggerTYPE(_file_message))
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = _LOGGER[0]
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(callbacks))
-        self._callbacks = callbacks  # keep the ctypes callbacks alive
-        self.fmu = FMU2Slave(
-            guid=model_description.guid,
-            unzipDirectory=str(unzipdir),
-            modelIdentifier=model_description.coSimulation.modelIdentifier,
-            instanceName=self.name,
-        )
-        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
-        self._freed = False
-        self._initialised = False
-
-    def errors(self) -> list[str]:
-        """The messages logged with status fmi2Error or worse."""
-        return [text for status, _, text in self.messages if status >= FMI_ERROR]
-
-    def set(self, **values) -> None:
-        for name, value in values.items():
-            variable = self.variables[name]
-            reference = [variable.valueReference]
-            if variable.type == "Real":
-                self.fmu.setReal(reference, [float(value)])
-            elif variable.type == "Integer":
-                self.fmu.setInteger(reference, [int(value)])
-            else:
-                self.fmu.setString(reference, [str(value)])
-
-    def get(self, name: str):
-        variable = self.variables[name]
-        reference = [variable.valueReference]
-        if variable.type == "Real":
-            return self.fmu.getReal(reference)[0]
-        if variable.type == "Integer":
-            return self.fmu.getInteger(reference)[0]
-        return self.fmu.getString(reference)[0].decode()
-
-    def outputs(self) -> dict:
-        """All outputs as arrays (see :func:`arrays`)."""
-        references = [self.variables[name].valueReference for name in OUTPUT_NAMES]
-        return arrays(dict(zip(OUTPUT_NAMES, self.fmu.getReal(references), strict=True)))
-
-    def initialise(self, **values) -> None:
-        self._initialised = True
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.set(**values)
-        self.fmu.exitInitializationMode()
-
-    def step(self, size: float = 0.1) -> int:
-        from fmpy.fmi1 import FMICallException
-
-        try:
-            self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=size)
-        except FMICallException as error:
-            return error.status
-        self.time += size
-        return FMI_OK
-
-    def free(self) -> None:
-        if not self._freed:
-            self._freed = True
-            if self._initialised:
-                self.fmu.terminate()
-            self.fmu.freeInstance()
-            _MESSAGES.pop(self.name, None)
-
-    def __enter__(self) -> Slave:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.free()
+def outputs(slave) -> dict:
+    """All outputs of ``slave`` as arrays (see :func:`arrays`)."""
+    return arrays(dict(zip(OUTPUT_NAMES, slave.reals(OUTPUT_NAMES), strict=True)))
 
 
 # ----------------------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 """``railvib assess``: the verdict table, JSON, CSV, the plot, and bad input (exit 2).
 
-Run in-process through ``railvib.cli.main`` on a cheap case (standard scenario, 10 m, 3 seeds),
+Run in-process through ``railvib.shells.cli.main`` on a cheap case (standard scenario, 10 m, 3
+seeds),
 so the model caches are shared with tests/test_assess_passages.py.
 """
 
@@ -12,7 +13,7 @@ import sys
 
 import pytest
 
-from railvib.cli import main
+from railvib.shells.cli import main
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 CASE = ["assess", "--scenario", "standard", "--speed-kmh", "160", "--distance", "10"]

@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 
-from railvib.assess import (
+from railvib.analyses.assess import (
     GuideValues,
     din_verdict,
     kb_fti,
@@ -18,7 +18,7 @@ from railvib.assess import (
     load_criteria,
     statistical_maximum,
 )
-from railvib.models import models_directory
+from railvib.io.models import models_directory
 
 
 def test_kb_fti_takes_the_maximum_of_each_30_s_cycle():

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import integrate, signal
 
-from railvib.assess import (
+from railvib.analyses.assess import (
     KBFRunning,
     kb_f,
     kb_fmax,

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib.assess import (
+from railvib.analyses.assess import (
     floor_ground_kb,
     kb_f,
     kb_fmax,

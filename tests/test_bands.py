@@ -1,4 +1,5 @@
-"""Tests of railvib.bands: IEC bands, the formula-23 normalisation, Parseval, band averages."""
+"""Tests of railvib.physics.bands: IEC bands, the formula-23 normalisation, Parseval, band
+averages."""
 
 from __future__ import annotations
 
@@ -6,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.special import erf
 
-from railvib import bands
-from railvib.bands import (
+from railvib.physics import bands
+from railvib.physics.bands import (
     band_centres,
     band_edges,
     band_energies,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib.passage import BandGrid
-from railvib.soil import transfer_cache
+from railvib.physics.passage import BandGrid
+from railvib.physics.soil import transfer_cache
 
 FAST = dict(grid=BandGrid(points_per_band=2), support="winkler")
 
@@ -39,7 +39,7 @@ def test_the_subsonic_limit_is_the_soils_slowest_shear_wave(standard):
 
 
 def test_the_speed_check_states_the_range_in_the_users_unit(standard):
-    from railvib._case import check_speed
+    from railvib.engine.case import check_speed
 
     with pytest.raises(railvib.ArgumentError) as caught:
         check_speed(700.0, standard.soil, name="speed_kmh", unit="km/h")
@@ -62,7 +62,7 @@ def test_the_speed_check_states_the_range_in_the_users_unit(standard):
 )
 def test_fmu_case_and_an_fmus_setters_share_one_check(argument, value, message):
     """fmu_case refuses what an FMU's setter refuses, with the same message (range and value)."""
-    from railvib._case import FMU_LIMITS, check_fmu_argument
+    from railvib.engine.case import FMU_LIMITS, check_fmu_argument
 
     values = dict(scenario="standard", speed=40.0, stiffness_scatter=0.5, distance=10.0)
     values[argument] = value
@@ -170,7 +170,7 @@ def test_passage_signal_case_is_passage_signal(standard):
 def test_one_cache_counts_bytes_of_every_kind_of_result():
     from concurrent.futures import ThreadPoolExecutor
 
-    from railvib._memo import Cache
+    from railvib.base.memo import Cache
 
     cache = Cache(max_bytes=10_000)
     prediction_like = (np.zeros(100), {"a": np.zeros(50)})  # 800 + 400 bytes
@@ -192,7 +192,7 @@ def test_one_cache_counts_bytes_of_every_kind_of_result():
 def test_fmu_case_takes_a_loaded_scenario_and_the_models_folder_in_use(standard, tmp_path):
     import shutil
 
-    from railvib.models import models_directory, using_models
+    from railvib.io.models import models_directory, using_models
 
     by_object = railvib.fmu_case(scenario=standard, speed=40.0, stiffness_scatter=0.5, distance=5.0)
     by_name = railvib.fmu_case(scenario="standard", speed=40.0, stiffness_scatter=0.5, distance=5.0)
@@ -203,3 +203,44 @@ def test_fmu_case_takes_a_loaded_scenario_and_the_models_folder_in_use(standard,
     with using_models(folder), pytest.raises(railvib.ArgumentError, match="got 'site_w'") as caught:
         railvib.fmu_case(scenario="site_w", speed=40.0, stiffness_scatter=0.5, distance=5.0)
     assert caught.value.allowed == "standard"
+
+
+# ----------------------------------------------------------------------------------------------
+# The options are declared once (railvib.engine.options); the signatures agree with them
+# ----------------------------------------------------------------------------------------------
+def test_the_public_signatures_have_the_declared_options_and_defaults():
+    import inspect
+
+    from railvib.engine.case import PARTS
+    from railvib.engine.options import defaults
+
+    for function, scope in ((railvib.predict, "prediction"), (railvib.passage_signal, "signal")):
+        parameters = inspect.signature(function).parameters
+        declared = defaults(scope)
+        options = {name: p for name, p in parameters.items() if name not in (*PARTS, "progress")}
+        assert set(options) == set(declared), function.__name__
+        for name, parameter in options.items():
+            default = None if parameter.default is inspect.Parameter.empty else parameter.default
+            assert default == declared[name], (function.__name__, name)
+
+
+def test_the_command_line_states_the_declared_ranges_and_defaults(capsys):
+    from railvib.engine.options import OPTION
+    from railvib.shells.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["predict", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "in [0, 0.95]; default 0.5" in text  # --scatter, q of formula 24
+    assert f"in [1, {OPTION['realisations'].high}]; default 100" in text
+    for choice in OPTION["pulse_filter"].choices + OPTION["method"].choices:
+        assert choice in text
+
+
+def test_a_case_refuses_an_unknown_argument():
+    from railvib.engine.case import prediction_case
+
+    with pytest.raises(TypeError, match="unexpected argument 'pulse_filtre'"):
+        prediction_case({"scenario": "standard", "speed": 30.0, "pulse_filtre": "paper"})
+    with pytest.raises(TypeError, match="speed"):
+        prediction_case({"scenario": "standard"})

@@ -1,6 +1,6 @@
 """Arguments are checked once, at the public boundary; the engine's inner kernels do not re-check.
 
-The count of argument checks (calls of the functions of ``railvib._validate`` from outside it)
+The count of argument checks (calls of the functions of ``railvib.base.validate`` from outside it)
 in one cold prediction is the case boundary's (speed, subsonic limit, scatter, distances,
 method, support, pulse filter, realisations, reference time, the excitation input: about ten)
 plus the parameter objects built on the way, each validating once at construction (a
@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib import _validate
-from railvib.bands import BandGrid
+from railvib.base import validate as _validate
+from railvib.physics.bands import BandGrid
 
 #: Most argument checks one cold prediction (or passage signal) may make (see the docstring).
 CHECK_BOUND = 40
@@ -40,7 +40,7 @@ def count_checks(monkeypatch):
     def counted(function):
         def check(*args, **kwargs):
             caller = sys._getframe(1).f_code
-            if not caller.co_filename.endswith("_validate.py"):
+            if not caller.co_filename.endswith("validate.py"):
                 calls.append(f"{function.__name__} from {caller.co_name}")
             return function(*args, **kwargs)
 
@@ -97,8 +97,8 @@ def test_one_passage_signal_checks_its_arguments_once(count_checks, standard):
 def test_a_public_function_still_checks_at_its_boundary(standard):
     """The functions the engine reaches through kernels refuse bad input with the messages
     they always gave (argument, value, range)."""
-    from railvib.irregularity import IrregularitySpectra
-    from railvib.pulses import filter_statistics, moving_load_transfer
+    from railvib.physics.irregularity import IrregularitySpectra
+    from railvib.physics.pulses import filter_statistics, moving_load_transfer
 
     track, soil, vehicle = standard.track, standard.soil, standard.vehicle
     f = np.array([4.0, 16.0])
@@ -135,7 +135,7 @@ def test_a_public_function_still_checks_at_its_boundary(standard):
         ),
         (lambda: IrregularitySpectra().bands(f, 0.0), "speed must lie in (0, inf) m/s, got 0.0"),
         (
-            lambda: railvib.bands.band_energies(f, [1.0, -1.0]),
+            lambda: railvib.physics.bands.band_energies(f, [1.0, -1.0]),
             "spectrum_squared must lie in [0, inf), got -1.0",
         ),
         (

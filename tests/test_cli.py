@@ -1,4 +1,5 @@
-"""End-to-end tests of the ``railvib`` command line, each in a fresh ``python -m railvib.cli``.
+"""End-to-end tests of the ``railvib`` command line, each in a fresh ``python -m
+railvib.shells.cli``.
 
 Predictions run on a coarse grid (2 points per band) with the Winkler track support, so that
 every call takes a second or two; the numbers are checked for form, not for physics (that is
@@ -26,12 +27,12 @@ N_BANDS = 25  # 1 ... 250 Hz
 
 
 def run_cli(*arguments: str, cwd: Path) -> subprocess.CompletedProcess:
-    """``python -m railvib.cli ARGUMENTS`` with the source tree on the path."""
+    """``python -m railvib.shells.cli ARGUMENTS`` with the source tree on the path."""
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     env["MPLBACKEND"] = "Agg"
     return subprocess.run(
-        [sys.executable, "-m", "railvib.cli", *arguments],
+        [sys.executable, "-m", "railvib.shells.cli", *arguments],
         cwd=cwd,
         env=env,
         capture_output=True,
@@ -209,7 +210,7 @@ def test_a_missing_optional_package_is_one_line_and_exit_2(tmp_path, arguments, 
     code = (
         "import sys\n"
         "sys.modules['matplotlib'] = None  # import matplotlib -> ModuleNotFoundError\n"
-        "from railvib.cli import main\n"
+        "from railvib.shells.cli import main\n"
         f"sys.exit(main({arguments!r}))\n"
     )
     run = subprocess.run(

@@ -7,19 +7,14 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib import cli
-from railvib.bands import band_centres, nominal_centres
-from railvib.excitation import (
-    RoughnessSpectrum,
-    load_roughness,
-    read_axle_box_csv,
-    read_roughness_csv,
-    resolve_excitation,
-    unevenness_bands,
-)
-from railvib.irregularity import IrregularitySpectra
-from railvib.passage import BandGrid
-from railvib.soil import HalfSpace
+from railvib.engine.excitation import resolve_excitation
+from railvib.io.measured import load_roughness, read_axle_box_csv, read_roughness_csv
+from railvib.physics.bands import band_centres, nominal_centres
+from railvib.physics.excitation import RoughnessSpectrum, unevenness_bands
+from railvib.physics.irregularity import IrregularitySpectra
+from railvib.physics.passage import BandGrid
+from railvib.physics.soil import HalfSpace
+from railvib.shells import cli
 
 SPEED = 160 / 3.6
 CENTRES = band_centres()
@@ -96,7 +91,10 @@ def test_long_wavelengths_keep_formula_26_short_ones_are_refused():
 # --------------------------------------------------------------------------- "paper" unchanged
 def test_paper_reproduces_todays_results_exactly(case, paper):
     """unevenness="paper" takes the unchanged code path: bit-identical results."""
-    assert resolve_excitation("paper", None, n_bands=25) is None
+    assert (
+        resolve_excitation({"unevenness": "paper", "axle_box_acceleration": None}, n_bands=25)
+        is None
+    )
     explicit = railvib.predict(unevenness="paper", **case)
     for name in ("total", "static", "dynamic", "quasi_static", "scattered", "dynamic_load"):
         np.testing.assert_array_equal(getattr(explicit, name), getattr(paper, name))
@@ -166,7 +164,9 @@ def test_passage_signal_takes_the_axle_box_loads():
     a = np.full(25, 0.5)
     expected = railvib.predict(axle_box_acceleration=a, **kwargs)
     s = railvib.passage_signal(axle_box_acceleration=a, seed=2, **kwargs)
-    bands = railvib.bands.band_values_from_signal(s.dynamic, s.sampling_rate, n_fft=8 * s.time.size)
+    bands = railvib.physics.bands.band_values_from_signal(
+        s.dynamic, s.sampling_rate, n_fft=8 * s.time.size
+    )
     keep = NOMINAL >= 1.6
     np.testing.assert_allclose(bands[keep], expected.dynamic[keep], rtol=0.01)
 

@@ -1,6 +1,6 @@
-"""Tests of railvib.figures: the whole ``railvib figures`` command on the quick setting.
+"""Tests of railvib.shells.figures: the whole ``railvib figures`` command on the quick setting.
 
-One run of ``python -m railvib.cli figures --quick --realisations 5`` (a fresh process, as a
+One run of ``python -m railvib.shells.cli figures --quick --realisations 5`` (a fresh process, as a
 user would call it) must write every expected PNG and CSV file, complete and well formed; the
 library function is checked for its argument handling and for leaving nothing half-written.
 """
@@ -19,7 +19,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from railvib.figures import FIGURES, PANELS, expected_files, figure_names, reproduce  # noqa: E402
+from railvib.shells.figures import FIGURES, PANELS, expected_files, figure_names, reproduce  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -34,7 +34,7 @@ def quick_run(tmp_path_factory):
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     env["MPLBACKEND"] = "Agg"
     result = subprocess.run(
-        [sys.executable, "-m", "railvib.cli", "figures", "--out", str(out), "--quick",
+        [sys.executable, "-m", "railvib.shells.cli", "figures", "--out", str(out), "--quick",
          "--realisations", "5"],
         env=env, capture_output=True, text=True, timeout=300,
     )  # fmt: skip
@@ -120,7 +120,7 @@ def test_out_dir_must_be_a_folder(tmp_path):
 
 
 def test_a_failing_figure_leaves_no_partial_file(tmp_path, monkeypatch):
-    import railvib.figures as figures
+    import railvib.shells.figures as figures
 
     def broken(run):
         raise RuntimeError("computation failed")

@@ -3,8 +3,9 @@
 The FMU is built in a separate process. The bundle itself (railvib/ and models/ inside the FMU)
 is tested by simulating it in fresh processes whose import path holds neither this source tree
 nor PYTHONPATH; the behaviour tests drive instances in this process through fmpy's low-level
-FMU2Slave (the FMU imports its own railvib privately, even here: a test that replaces
-``predict`` replaces it in that copy, :func:`fmu_railvib`). Outputs are compared with
+FMU2Slave (the FMU imports its own railvib privately, even here: a test that replaces the
+engine's ``predict_case`` replaces it in that copy's slave, :func:`fmu_slave`). Outputs are
+compared with
 ``railvib.predict`` of the source tree.
 """
 
@@ -36,13 +37,14 @@ from fmu_helpers import (  # noqa: E402
     assert_outputs_equal,
     build_fmu,
     fmu_messages,
+    outputs,
     reference,
     runner_arguments,
     signal_arguments,
 )
 
 import railvib  # noqa: E402
-from railvib.bands import band_centres  # noqa: E402
+from railvib.physics.bands import band_centres  # noqa: E402
 
 HELPERS = Path(__file__).resolve().parent / "fmu_helpers.py"
 # Few distinct parameter sets: a prediction costs seconds; references are memoised, and the
@@ -107,13 +109,13 @@ def slave(unzipdir, model_description):
         yield instance
 
 
-def fmu_railvib():
-    """The railvib that the FMU's instances in this process use (loaded privately)."""
+def fmu_slave():
+    """The slave module that the FMU's instances in this process use (loaded privately)."""
     import sys
 
     builds = sys.modules["_railvib_fmu_builds"].builds
     (entry,) = builds.values()  # this test module builds and loads one FMU
-    return entry["slave"].railvib
+    return entry["slave"]
 
 
 def _is_under(path: str | None, folder: Path) -> bool:
@@ -190,7 +192,7 @@ def test_bundle_holds_railvib_models_and_slave(fmu):
         "resources/railvib_fmu.py",
         "resources/railvib_fmu_spec.py",
         "resources/railvib/__init__.py",
-        "resources/railvib/predict.py",
+        "resources/railvib/engine/predict.py",
         "resources/models/scenarios/standard.toml",
         "resources/models/scenarios/site_w.toml",
     ):
@@ -208,22 +210,22 @@ def test_bundle_holds_railvib_models_and_slave(fmu):
 def test_outputs_are_valid_right_after_initialisation(slave):
     slave.initialise()
     assert slave.time == 0.0
-    assert_outputs_equal(slave.outputs(), reference())
-    np.testing.assert_allclose(slave.outputs()["f_centre"], band_centres(), rtol=1e-15)
+    assert_outputs_equal(outputs(slave), reference())
+    np.testing.assert_allclose(outputs(slave)["f_centre"], band_centres(), rtol=1e-15)
     assert slave.errors() == []
 
 
 def test_tunable_parameters_changed_between_steps(slave):
     slave.initialise()
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), reference())
+    assert_outputs_equal(outputs(slave), reference())
     for change, expected in (({"distance": 30.0}, FAR), ({"train_speed": 25.0}, FAR_SLOW)):
-        before = slave.outputs()
+        before = outputs(slave)
         slave.set(**change)
-        assert_outputs_equal(slave.outputs(), before)  # outputs change at the step
+        assert_outputs_equal(outputs(slave), before)  # outputs change at the step
         assert slave.step() == FMI_OK
-        assert_outputs_equal(slave.outputs(), reference(**expected))
-        assert np.any(slave.outputs()["v_total"] != before["v_total"])
+        assert_outputs_equal(outputs(slave), reference(**expected))
+        assert np.any(outputs(slave)["v_total"] != before["v_total"])
     assert slave.errors() == []
 
 
@@ -238,18 +240,18 @@ def test_step_without_change_does_not_recompute(slave):
     assert per_step < 2e-3, f"a step without change took {per_step * 1e6:.0f} µs"
     slave.set(distance=30.0)
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), reference(**FAR))
+    assert_outputs_equal(outputs(slave), reference(**FAR))
     computed = _computed(slave)
     slave.set(distance=DEFAULTS["distance"])  # back: from the instance's cache
     assert slave.step() == FMI_OK and _computed(slave) == computed
-    assert_outputs_equal(slave.outputs(), reference())
+    assert_outputs_equal(outputs(slave), reference())
 
 
 def test_monte_carlo_realisations_and_seed(slave):
     values = {"realisations": 2, "seed": 7}
     slave.initialise(**values)
-    assert_outputs_equal(slave.outputs(), reference(**values))
-    assert np.any(slave.outputs()["v_static"] != reference()["v_static"])
+    assert_outputs_equal(outputs(slave), reference(**values))
+    assert np.any(outputs(slave)["v_static"] != reference()["v_static"])
 
 
 def test_two_instances_stay_independent(unzipdir, model_description):
@@ -259,12 +261,12 @@ def test_two_instances_stay_independent(unzipdir, model_description):
     ):
         first.initialise()
         second.initialise(**SITE_W)
-        assert_outputs_equal(first.outputs(), reference())
-        assert_outputs_equal(second.outputs(), reference(**SITE_W))
+        assert_outputs_equal(outputs(first), reference())
+        assert_outputs_equal(outputs(second), reference(**SITE_W))
         first.set(distance=30.0)
         assert first.step() == FMI_OK and second.step() == FMI_OK
-        assert_outputs_equal(first.outputs(), reference(**FAR))
-        assert_outputs_equal(second.outputs(), reference(**SITE_W))
+        assert_outputs_equal(outputs(first), reference(**FAR))
+        assert_outputs_equal(outputs(second), reference(**SITE_W))
         assert second.get("distance") == DEFAULTS["distance"]
         assert second.get("scenario") == "site_w" and first.get("scenario") == "standard"
         first.set(train_speed=math.nan)  # a refusal in one instance leaves the other alone
@@ -272,7 +274,7 @@ def test_two_instances_stay_independent(unzipdir, model_description):
         assert first.errors() and first.name in first.errors()[-1] and second.errors() == []
         first.free()
         assert second.step() == FMI_OK
-        assert_outputs_equal(second.outputs(), reference(**SITE_W))
+        assert_outputs_equal(outputs(second), reference(**SITE_W))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -280,7 +282,7 @@ def test_two_instances_stay_independent(unzipdir, model_description):
 # ----------------------------------------------------------------------------------------------
 
 BAD_INPUTS = [
-    # name, value, fragments the message must hold: the case layer's message (railvib._case.
+    # name, value, fragments the message must hold: the case layer's message (railvib.engine.case.
     # check_fmu_argument, as railvib.fmu_case refuses) under the variable's name, value, range
     ("train_speed", 150.0, ["train_speed must lie in [1, 100] m/s, got 150.0"]),
     ("train_speed", 0.5, ["train_speed must lie in [1, 100] m/s, got 0.5"]),
@@ -309,29 +311,29 @@ def test_bad_start_value_is_refused(slave, name, value, fragments):
     assert errors and all(fragment in errors[0] for fragment in fragments), errors
     assert [s for s, _, t in slave.messages if t == errors[0]] == [FMI_ERROR]
     assert slave.get(name) == DEFAULTS[name]  # refused: the parameter keeps its value
-    outputs = slave.outputs()  # nothing computed while a refusal is pending: 0, never NaN
-    assert all(np.all(outputs[k] == 0.0) for k in ("v_total", "v_static", "F_dynamic", "v_rms"))
+    values = outputs(slave)  # nothing computed while a refusal is pending: 0, never NaN
+    assert all(np.all(values[k] == 0.0) for k in ("v_total", "v_static", "F_dynamic", "v_rms"))
     assert slave.step() == FMI_DISCARD  # the importer's error status
     assert slave.time == 0.0
     assert any("step refused" in text and fragments[0] in text for text in slave.errors())
     slave.set(**{name: DEFAULTS[name]})  # a valid value clears the refusal
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), reference())
+    assert_outputs_equal(outputs(slave), reference())
 
 
 def test_bad_tunable_value_between_steps(slave):
     slave.initialise()
     assert slave.step() == FMI_OK
-    before = slave.outputs()
+    before = outputs(slave)
     slave.set(train_speed=math.nan)
     assert "train_speed must lie in [1, 100] m/s, got nan" in slave.errors()[-1]
     assert slave.get("train_speed") == DEFAULTS["train_speed"]
     for _ in range(2):
         assert slave.step() == FMI_DISCARD
-        assert_outputs_equal(slave.outputs(), before)  # unchanged, never NaN
+        assert_outputs_equal(outputs(slave), before)  # unchanged, never NaN
     slave.set(**FAR_SLOW)
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), reference(**FAR_SLOW))
+    assert_outputs_equal(outputs(slave), reference(**FAR_SLOW))
 
 
 def test_fixed_parameter_after_initialisation_is_refused(slave):
@@ -342,33 +344,33 @@ def test_fixed_parameter_after_initialisation_is_refused(slave):
     assert slave.step() == FMI_DISCARD
     slave.set(scenario="standard")  # its own value is accepted and clears the refusal
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), reference())
+    assert_outputs_equal(outputs(slave), reference())
 
 
 def test_prediction_refused_by_railvib_discards_the_step(slave, monkeypatch):
     slave.initialise()
     assert slave.step() == FMI_OK
-    before = slave.outputs()
+    before = outputs(slave)
 
-    def refuse(**kwargs):
+    def refuse(case, **kwargs):
         raise ValueError("speed must lie in (0, 170) m/s, got 30.0")
 
-    monkeypatch.setattr(fmu_railvib(), "predict", refuse)
+    monkeypatch.setattr(fmu_slave(), "predict_case", refuse)
     slave.set(train_speed=30.0)
     assert slave.step() == FMI_DISCARD
     message = slave.errors()[-1]
     assert "railvib.predict refused" in message and "train_speed = 30 m/s" in message
     assert "speed must lie in (0, 170) m/s" in message
-    assert_outputs_equal(slave.outputs(), before)
+    assert_outputs_equal(outputs(slave), before)
     assert slave.step() == FMI_DISCARD  # the same values are not tried again
     monkeypatch.undo()
     slave.set(**FAR_SLOW)
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), reference(**FAR_SLOW))
+    assert_outputs_equal(outputs(slave), reference(**FAR_SLOW))
 
 
 def test_non_finite_prediction_never_reaches_the_outputs(slave, monkeypatch):
-    def poisoned(**kwargs):
+    def poisoned(case, **kwargs):
         values = np.full(25, 1e-6)
         values[3] = np.nan
         return SimpleNamespace(
@@ -379,16 +381,16 @@ def test_non_finite_prediction_never_reaches_the_outputs(slave, monkeypatch):
             dynamic_load=np.ones(25),
         )
 
-    monkeypatch.setattr(fmu_railvib(), "predict", poisoned)
+    monkeypatch.setattr(fmu_slave(), "predict_case", poisoned)
     slave.initialise(distance=12.0)  # a value no test computed: the first prediction fails
-    outputs = slave.outputs()
-    assert all(np.all(outputs[k] == 0.0) for k in ("v_total", "v_static", "F_dynamic"))
+    values = outputs(slave)
+    assert all(np.all(values[k] == 0.0) for k in ("v_total", "v_static", "F_dynamic"))
     assert "not finite" in slave.errors()[-1]
     assert slave.step() == FMI_DISCARD
     monkeypatch.undo()
     slave.set(**FAR)
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), reference(**FAR))
+    assert_outputs_equal(outputs(slave), reference(**FAR))
 
 
 def test_simulate_fmu_stopping_early_is_detected(unzipdir):
@@ -481,8 +483,8 @@ def test_libcosimpy_host_survives_bad_input(fresh):
 
 
 def _signal(**parameters):
-    """railvib.signal.passage_signal for FMU parameter values, at the FMU's sampling rate."""
-    from railvib.signal import passage_signal
+    """railvib.engine.signal.passage_signal for FMU parameter values, at the FMU's sampling rate."""
+    from railvib.engine.signal import passage_signal
 
     return passage_signal(**signal_arguments(**parameters))
 
@@ -590,7 +592,7 @@ def test_seed_and_parameters_change_the_signal(slave):
     assert _ground(slave) == pytest.approx((float(v), float(a)), abs=1e-15)
     default = _signal()
     assert not np.isclose(float(default.at(1.0 + default.start)[0]), float(v))
-    assert_outputs_equal(slave.outputs(), reference(seed=7))  # bands: the expectation
+    assert_outputs_equal(outputs(slave), reference(seed=7))  # bands: the expectation
     slave.set(distance=30.0)
     assert slave.step(0.01) == FMI_OK
     far = _signal(seed=7, distance=30.0)
@@ -658,7 +660,7 @@ def test_assessment_outputs_in_model_description(model_description):
 
 
 def test_assessment_outputs_equal_railvib_assess_of_the_signal(slave):
-    from railvib.assess import kb_f, vdb_max
+    from railvib.analyses.assess import kb_f, vdb_max
 
     slave.initialise(passage_start=0.0)
     signal = _signal()
@@ -707,16 +709,16 @@ def test_unevenness_spectrum_and_axle_box_accelerations_equal_predict(
     slave.set(unevenness="iso3095")
     slave.initialise()
     assert slave.step() == FMI_OK
-    assert_outputs_equal(slave.outputs(), _predict_with(unevenness="iso3095"), rtol=1e-9)
+    assert_outputs_equal(outputs(slave), _predict_with(unevenness="iso3095"), rtol=1e-9)
     acceleration = np.linspace(0.5, 3.0, 25)  # m/s², band by band
     with Slave(unzipdir, model_description, "axle-box") as other:
         other.set(**{f"axle_box_acceleration[{i + 1}]": a for i, a in enumerate(acceleration)})
         other.initialise()
         assert other.step() == FMI_OK
         wanted = _predict_with(axle_box_acceleration=acceleration)
-        assert_outputs_equal(other.outputs(), wanted, rtol=1e-9)
+        assert_outputs_equal(outputs(other), wanted, rtol=1e-9)
         # the paper's route of section 5.1: each band's load is m_W a (1500 kg, the scenario's)
-        np.testing.assert_allclose(other.outputs()["F_dynamic"], 1500.0 * acceleration, rtol=1e-12)
+        np.testing.assert_allclose(outputs(other)["F_dynamic"], 1500.0 * acceleration, rtol=1e-12)
 
 
 def test_excitation_parameters_in_model_description(model_description):

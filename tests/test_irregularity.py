@@ -1,4 +1,4 @@
-"""Tests of railvib.irregularity: the site-W irregularity spectra of formula 26."""
+"""Tests of railvib.physics.irregularity: the site-W irregularity spectra of formula 26."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from railvib.bands import band_centres, band_edges, nominal_centres
-from railvib.irregularity import (
+from railvib.physics.bands import band_centres, band_edges, nominal_centres
+from railvib.physics.irregularity import (
     IrregularityBands,
     IrregularitySpectra,
     sleeper_passage_irregularity,

@@ -1,4 +1,4 @@
-"""Tests of railvib.models: the named parameter sets in models/ and their loader."""
+"""Tests of railvib.io.models: the named parameter sets in models/ and their loader."""
 
 from __future__ import annotations
 
@@ -8,8 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from railvib.irregularity import IrregularitySpectra
-from railvib.models import (
+from railvib.io.models import (
     KINDS,
     Scenario,
     list_models,
@@ -19,10 +18,11 @@ from railvib.models import (
     load_vehicle,
     models_directory,
 )
-from railvib.pulses import ExcitationPoints
-from railvib.soil import HalfSpace, LayeredSoil
-from railvib.track import ballast_track
-from railvib.vehicle import Vehicle
+from railvib.physics.irregularity import IrregularitySpectra
+from railvib.physics.pulses import ExcitationPoints
+from railvib.physics.soil import HalfSpace, LayeredSoil
+from railvib.physics.track import ballast_track
+from railvib.physics.vehicle import Vehicle
 
 KMH = 1.0 / 3.6
 SOURCE_MODELS = Path(__file__).resolve().parent.parent / "models"
@@ -116,16 +116,18 @@ def test_directory_comes_from_the_environment_or_beside_the_package(monkeypatch,
 
 
 def test_directory_in_an_fmu_and_in_an_installed_prefix(monkeypatch, tmp_path):
-    import railvib.models as module
+    import railvib.io.models as module
 
     monkeypatch.delenv("RAILVIB_MODELS")
     resources = tmp_path / "resources"  # an FMU: railvib/ and models/ side by side
     shutil.copytree(SOURCE_MODELS, resources / "models")
-    monkeypatch.setattr(module, "__file__", str(resources / "railvib" / "models.py"))
+    monkeypatch.setattr(module, "__file__", str(resources / "railvib" / "io" / "models.py"))
     assert models_directory() == resources / "models"
     prefix = tmp_path / "prefix"  # an installed wheel: <prefix>/share/railvib/models
     shutil.copytree(SOURCE_MODELS, prefix / "share" / "railvib" / "models")
-    monkeypatch.setattr(module, "__file__", str(tmp_path / "site-packages" / "railvib" / "x.py"))
+    monkeypatch.setattr(
+        module, "__file__", str(tmp_path / "site-packages" / "railvib" / "io" / "x.py")
+    )
     monkeypatch.setattr(module.sys, "prefix", str(prefix))
     assert models_directory() == prefix / "share" / "railvib" / "models"
     shutil.rmtree(prefix)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib.bands import band_edges
-from railvib.passage import BandGrid, train_band_integrals
+from railvib.physics.bands import band_edges
+from railvib.physics.passage import BandGrid, train_band_integrals
 
 SPEED = 160 / 3.6
 

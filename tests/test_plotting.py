@@ -1,4 +1,4 @@
-"""Tests of railvib.plotting: paper-style band-spectrum axes and atomic figure saving."""
+"""Tests of railvib.shells.plotting: paper-style band-spectrum axes and atomic figure saving."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from railvib.bands import band_centres, band_edges  # noqa: E402
-from railvib.plotting import (  # noqa: E402
+from railvib.physics.bands import band_centres, band_edges  # noqa: E402
+from railvib.shells.plotting import (  # noqa: E402
     FREQUENCY_TICKS,
     PAPER_MARKERS,
     new_figure,
@@ -38,9 +38,9 @@ def example_figure():
 def test_railvib_imports_without_matplotlib():
     code = (
         "import sys; sys.modules['matplotlib'] = None\n"
-        "import railvib.plotting, railvib.bands, railvib.irregularity\n"
+        "import railvib.shells.plotting, railvib.physics.bands, railvib.physics.irregularity\n"
         "try:\n"
-        "    railvib.plotting.new_figure()\n"
+        "    railvib.shells.plotting.new_figure()\n"
         "except ImportError:\n"
         "    print('lazy')\n"
     )

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib.passage import BandGrid
-from railvib.soil import HalfSpace, Layer, LayeredSoil
+from railvib.physics.passage import BandGrid
+from railvib.physics.soil import HalfSpace, Layer, LayeredSoil
 
 SPEED = 160 / 3.6
-NOMINAL = railvib.bands.nominal_centres()
+NOMINAL = railvib.physics.bands.nominal_centres()
 
 
 def band(value):
@@ -267,7 +267,7 @@ def test_bad_arguments_are_refused(kwargs, match, soil):
 
 def test_interpolated_track_stiffness_matches_the_direct_one(site_w):
     """predict computes K_T at 8 points per band and interpolates: check the H_V it uses."""
-    from railvib._sources import vehicle_track_transfers as _vehicle_track_transfers
+    from railvib.engine.sources import vehicle_track_transfers as _vehicle_track_transfers
 
     grid = BandGrid(points_per_band=16)
     track = railvib.ballast_track(sleeper_pad_stiffness=10e6)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from railvib.pulses import (
+from railvib.physics.pulses import (
     ExcitationPoints,
     filter_statistics,
     paper_filter,
@@ -108,7 +108,7 @@ def test_realisations_are_reproducible_for_a_seed():
 
 
 def test_filter_table_interpolates_the_filter():
-    from railvib.pulses import FilterTable
+    from railvib.physics.pulses import FilterTable
 
     h = paper_filter(SPEED)
     f = np.geomspace(1.0, 250.0, 80)
@@ -123,7 +123,7 @@ def test_filter_table_interpolates_the_filter():
 # The moving load's quasi-static transfer (formula of Ĥ_S / v_T): its quadrature
 # ----------------------------------------------------------------------------------------------
 def _moving(soil, x, f, speed, monkeypatch=None, rules=None):
-    import railvib.pulses as pulses
+    import railvib.physics.pulses as pulses
 
     if rules is not None:
         monkeypatch.setattr(pulses, "_MOVING_LOAD_RULES", rules)
@@ -132,7 +132,7 @@ def _moving(soil, x, f, speed, monkeypatch=None, rules=None):
 
 @pytest.mark.parametrize("speed", [30.0, 60.0])
 def test_moving_load_transfer_converges_under_4x_refinement(speed, monkeypatch):
-    from railvib.soil import HalfSpace, Layer, LayeredSoil
+    from railvib.physics.soil import HalfSpace, Layer, LayeredSoil
 
     soil = LayeredSoil(
         layers=(Layer(thickness=4.0, shear_wave_velocity=180.0),),
@@ -151,7 +151,7 @@ def test_moving_load_transfer_converges_under_4x_refinement(speed, monkeypatch):
 def test_moving_load_transfer_is_the_track_fourier_transform_of_the_point_load():
     """Ĥ_S(x, ξ) = ∫ H_S(sqrt(x² + y²)) e^{−iξy} dy, here by the trapezoidal rule over y with
     a smooth window (the integrand decays and oscillates: the window's error is negligible)."""
-    from railvib.soil import HalfSpace
+    from railvib.physics.soil import HalfSpace
 
     soil = HalfSpace(shear_wave_velocity=200.0)
     x, speed = 5.0, 60.0

@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib._memo import CACHE
-from railvib._scenario_tables import table_file, write_scenario_tables
-from railvib.models import load_scenario, using_models
-from railvib.soil._store import CODE_VERSION, load_tables, save_tables
+from railvib.analyses.table_builder import write_scenario_tables
+from railvib.base.memo import CACHE
+from railvib.io.models import load_scenario, using_models
+from railvib.io.scenario_tables import table_file
+from railvib.physics.soil._store import CODE_VERSION, load_tables, save_tables
 
 ROOT = Path(__file__).resolve().parent.parent
 ARGUMENTS = {"speed": 160 / 3.6, "stiffness_scatter": 0.5, "distance": 10.0}

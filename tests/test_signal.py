@@ -1,4 +1,4 @@
-"""Tests of railvib.signal: the passage as a time signal, against railvib.predict's bands.
+"""Tests of railvib.engine.signal: the passage as a time signal, against railvib.predict's bands.
 
 One case throughout (the standard scenario at 10 m, 160 km/h): its predictions are computed once
 per module, and the soil and track caches make every further seed cost about 0.2 s.
@@ -24,9 +24,9 @@ import pytest
 from scipy import integrate
 
 import railvib
-from railvib.bands import band_values_from_signal
-from railvib.passage import BandGrid, train_band_integrals
-from railvib.signal import PassageSignal, dynamic_density, passage_signal
+from railvib.engine.signal import PassageSignal, dynamic_density, passage_signal
+from railvib.physics.bands import band_values_from_signal
+from railvib.physics.passage import BandGrid, train_band_integrals
 
 SPEED = 160 / 3.6
 DISTANCE = 10.0

@@ -10,8 +10,8 @@ import pytest
 from reference import soil_analytic as ref
 
 import railvib
-from railvib.soil import HalfSpace, Layer, LayeredSoil, Quadrature
-from railvib.soil._layered import layered_stiffness
+from railvib.physics.soil import HalfSpace, Layer, LayeredSoil, Quadrature
+from railvib.physics.soil._layered import layered_stiffness
 
 NU = 1.0 / 3.0
 
@@ -338,8 +338,8 @@ def test_point_load_tables_of_nearby_distance_sets_share_their_grid():
     """Tables for distance sets whose largest distances round to the same 2^(k/4) m share the
     distance-independent part of the integral; a value does not depend on the set it is
     computed in beyond the quadrature's accuracy (1e-5)."""
-    from railvib._memo import CACHE
-    from railvib.soil._hankel import snapped_radius
+    from railvib.base.memo import CACHE
+    from railvib.physics.soil._hankel import snapped_radius
 
     soil = LayeredSoil(
         layers=(Layer(thickness=6.0, shear_wave_velocity=210.0),),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railvib.soil import (
+from railvib.physics.soil import (
     DEFAULT_QUADRATURE,
     HalfSpace,
     Layer,
@@ -14,7 +14,7 @@ from railvib.soil import (
     TransferCache,
     transfer_cache,
 )
-from railvib.soil._cache import cache_key
+from railvib.physics.soil._cache import cache_key
 
 
 def test_point_load_is_computed_once_per_soil_distances_and_frequencies():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from reference import soil_analytic as ref
 
-from railvib.soil import HalfSpace, Layer, LayeredSoil, Quadrature
+from railvib.physics.soil import HalfSpace, Layer, LayeredSoil, Quadrature
 
 NU = 1.0 / 3.0
 WIDTH = 3.0
@@ -143,9 +143,9 @@ def test_windowed_remainder_matches_direct_evaluation(damping):
     """The layered remainder, evaluated at the fine nodes only in each frequency's pole window
     and interpolated from a 2 % grid elsewhere, equals direct evaluation at every node to
     1e-6 of the column's largest value (the documented bound)."""
-    from railvib.soil import DEFAULT_QUADRATURE
-    from railvib.soil import _strip as strip
-    from railvib.soil._spectral import taper
+    from railvib.physics.soil import DEFAULT_QUADRATURE
+    from railvib.physics.soil import _strip as strip
+    from railvib.physics.soil._spectral import taper
 
     soil = LayeredSoil(
         layers=(Layer(thickness=4.0, shear_wave_velocity=125.0, damping=damping),),

@@ -19,10 +19,10 @@ import pytest
 distributed = pytest.importorskip("distributed")
 
 import railvib  # noqa: E402
-from railvib.cli import main  # noqa: E402
-from railvib.models import load_scenario  # noqa: E402
-from railvib.passage import BandGrid  # noqa: E402
-from railvib.sweep import COLUMNS, FMU_COLUMNS, LOAD_COLUMN  # noqa: E402
+from railvib.analyses.sweep import COLUMNS, FMU_COLUMNS, LOAD_COLUMN  # noqa: E402
+from railvib.io.models import load_scenario  # noqa: E402
+from railvib.physics.passage import BandGrid  # noqa: E402
+from railvib.shells.cli import main  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
 from fmu_helpers import build_fmu  # noqa: E402
@@ -117,9 +117,9 @@ def test_a_failing_case_is_named_and_the_others_are_kept(cluster, tmp_path, caps
     def break_one_speed(speed=bad_speed):
         import sys
 
-        import railvib.sweep  # noqa: F401
+        import railvib.analyses.sweep  # noqa: F401
 
-        module = sys.modules["railvib.sweep"]
+        module = sys.modules["railvib.analyses.sweep"]
         original = module._evaluate
 
         def evaluate(v, x, q, settings):
@@ -133,7 +133,7 @@ def test_a_failing_case_is_named_and_the_others_are_kept(cluster, tmp_path, caps
     def restore():
         import sys
 
-        module = sys.modules["railvib.sweep"]
+        module = sys.modules["railvib.analyses.sweep"]
         module._evaluate = getattr(module._evaluate, "original", module._evaluate)
 
     with distributed.Client(cluster.scheduler_address) as client:
@@ -222,7 +222,7 @@ def test_cli_on_a_local_cluster_writes_csv_netcdf_and_plot(tmp_path):
 def test_bad_arguments_exit_2_with_a_message(arguments, fragment, capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
     if "--plot-band" in arguments:  # checked after the run: make the run cheap and local
-        module = sys.modules["railvib.sweep"]
+        module = sys.modules["railvib.analyses.sweep"]
         monkeypatch.setattr(module, "_client", _NoCluster)
         monkeypatch.setattr(module, "_run", _fake_run)
     code = main(["sweep", "--speed-kmh", "100", "--distance", "10", *arguments, "--no-progress"])
@@ -293,7 +293,7 @@ def test_local_workers_keep_glibcs_adaptive_allocator(monkeypatch):
     slower cold predictions); railvib's local cluster leaves it unset, and keeps a user's."""
     import os
 
-    from railvib.sweep import _client
+    from railvib.analyses.sweep import _client
 
     monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
     with _client(distributed, 1, None) as client:

@@ -7,7 +7,8 @@ import pytest
 from reference import beam_on_winkler as ref
 
 import railvib
-from railvib.track import chain_response
+from railvib.base.wavenumber import WavenumberQuadrature
+from railvib.physics.track import chain_response
 
 EI = 1.28e7  # N m^2, two UIC 60 rails
 MASS = 120.0  # kg/m
@@ -107,12 +108,10 @@ def test_quadrature_refinement_converges_for_ballast_track(winkler):
     track = railvib.ballast_track(sleeper_pad_stiffness=20e6)
     f = np.linspace(0.0, 300.0, 151)
     coarse = railvib.track_compliance(track, winkler, f)
-    fine = railvib.track_compliance(
-        track, winkler, f, quadrature=railvib.WavenumberQuadrature().refined(4)
-    )
+    fine = railvib.track_compliance(track, winkler, f, quadrature=WavenumberQuadrature().refined(4))
     np.testing.assert_allclose(coarse, fine, rtol=1e-7)
     crude = railvib.track_compliance(
-        track, winkler, f, quadrature=railvib.WavenumberQuadrature(panel_width=1.0, tail_nodes=2)
+        track, winkler, f, quadrature=WavenumberQuadrature(panel_width=1.0, tail_nodes=2)
     )
     assert np.max(np.abs(crude / fine - 1)) > 1e-4  # the check above can fail
 
@@ -250,7 +249,7 @@ def test_static_quadrature_of_the_stiffness_variation_is_converged():
         for speed in (17.5, SPEED):
             default = railvib.stiffness_variation_filter(track, support, f, speed)
             fine = railvib.stiffness_variation_filter(
-                track, support, f, speed, quadrature=railvib.WavenumberQuadrature().refined(2)
+                track, support, f, speed, quadrature=WavenumberQuadrature().refined(2)
             )
             assert np.max(np.abs(default - fine)) < 1e-7 * np.max(np.abs(fine))
 

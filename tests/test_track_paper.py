@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import railvib
-from railvib.soil import HalfSpace
+from railvib.physics.soil import HalfSpace
 
 SPEED = 160 / 3.6
 PADS = (10e6, 20e6, 40e6, 80e6, 160e6)
@@ -50,7 +50,7 @@ def test_winkler_cut_off_against_formula_18(soil):
     """Formulas 17–18: on a Winkler support the static track is one beam on the pads, ballast
     and soil springs in series, so H_sT = 1/(1 + (ω/ω_0)⁴) with ω_0 = v_T (k_series/EI)^¼."""
     track = railvib.ballast_track()
-    winkler = railvib.support.track_support(
+    winkler = railvib.physics.support.track_support(
         soil, width=track.width, bending_stiffness=track.bending_stiffness, kind="winkler"
     )
     series = 1.0 / (1.0 / winkler.stiffness + 1.0 / track.static_coupling_stiffness)

@@ -1,4 +1,4 @@
-"""Closed-form and independently integrated soil solutions, written apart from railvib.soil.
+"""Closed-form and independently integrated soil solutions, written apart from railvib.physics.soil.
 
 Sources: elasticity textbooks (Boussinesq's point load; the Rayleigh equation rationalised to a
 cubic in η² = (v_R/v_S)²; the static compliance of an elastic layer bonded to a rigid base,

@@ -1,0 +1,280 @@
+"""Driving an FMI 2.0 co-simulation FMU with fmpy: the one driver of railvib's FMU users.
+
+The FMU runner (``fmu_src/railvib_fmu_run.py``), a sweep's ``fmu=`` path
+(:mod:`railvib.analyses.sweep_fmu`), the tests' helpers, the cross-check writer and the
+benchmarks all drive RailVib.fmu through this module:
+
+- :class:`Slave`: one instance through fmpy's low-level ``FMU2Slave``, with every message it
+  logs collected (debug logging on, so that pythonfmu passes every message on), typed
+  ``set``/``get`` by variable name, ``initialise``, ``step`` returning the fmi2Status instead
+  of raising, and ``free``;
+- :func:`simulate`: one ``fmpy.simulate_fmu`` run of an FMU file as an fmpy user makes it, as a
+  report (outputs and parameters at the last time, whether the stop time was reached, every
+  message, a failed FMI call);
+- :func:`time_series`: the whole result of one ``fmpy.simulate_fmu`` run (every communication
+  point), refused if it stopped before its stop time;
+- :func:`band_values`: the 25 values of a band output ``name[1..25]``.
+
+It imports only the standard library and fmpy (imported when first used), so that a process
+that must not import railvib (one that checks the FMU as shipped, whose railvib is the copy in
+the FMU's resources) can load this file by its path::
+
+    spec = importlib.util.spec_from_file_location("railvib_fmu_driver", path)
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import shutil
+from ctypes import byref
+from pathlib import Path
+
+__all__ = [
+    "FMI_DISCARD",
+    "FMI_ERROR",
+    "FMI_FATAL",
+    "FMI_OK",
+    "FMI_WARNING",
+    "Slave",
+    "band_values",
+    "messages_of",
+    "simulate",
+    "time_series",
+]
+
+FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = range(5)
+
+#: Messages of every instance made in this process, by instance name (also of freed ones
+#: until they are freed: see :meth:`Slave.free`).
+_MESSAGES: dict[str, list[tuple[int, str, str]]] = {}
+#: The one ctypes logger callback of this process (fmpy's logger proxy keeps one per process).
+_LOGGER: list = []
+_COUNTER = itertools.count(1)
+
+
+def _file_message(_environment, instance, status, category, message) -> None:
+    name = (instance or b"").decode("utf-8", "replace")
+    _MESSAGES.setdefault(name, []).append(
+        (int(status), (category or b"").decode(), (message or b"").decode("utf-8", "replace"))
+    )
+
+
+def messages_of(name: str) -> list[tuple[int, str, str]]:
+    """Every message logged by the live instances named ``name`` (with any number)."""
+    return [m for key, found in _MESSAGES.items() if key.startswith(f"{name}-") for m in found]
+
+
+def _callbacks():
+    """fmi2 callbacks with the process's logger, which files messages by instance name."""
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
+    from fmpy.logging import addLoggerProxy
+
+    if not _LOGGER:
+        _LOGGER.append(fmi2CallbackLoggerTYPE(_file_message))
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _LOGGER[0]
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    return callbacks
+
+
+class Slave:
+    """One instance of the FMU extracted to ``unzipdir``, with its log messages collected.
+
+    ``messages`` holds (status, category, text) tuples. The instance name is ``name`` with a
+    unique number (messages are filed by instance name). Use it as a context manager, or call
+    :meth:`free`.
+    """
+
+    def __init__(self, unzipdir: str | Path, model_description, name: str = "instance"):
+        from fmpy.fmi2 import FMU2Slave
+
+        self.name = f"{name}-{next(_COUNTER)}"
+        self.messages = _MESSAGES.setdefault(self.name, [])
+        self.variables = {v.name: v for v in model_description.modelVariables}
+        self.time = 0.0
+        self._callbacks = _callbacks()  # kept alive as long as the instance
+        self.fmu = FMU2Slave(
+            guid=model_description.guid,
+            unzipDirectory=str(unzipdir),
+            modelIdentifier=model_description.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self._freed = False
+        self._initialised = False
+
+    def errors(self) -> list[str]:
+        """The messages logged with status fmi2Error or worse."""
+        return [text for status, _, text in self.messages if status >= FMI_ERROR]
+
+    def set(self, **values) -> None:
+        """Set variables by name (Real, Integer or String, as the model description types them)."""
+        for name, value in values.items():
+            variable = self.variables[name]
+            reference = [variable.valueReference]
+            if variable.type == "Real":
+                self.fmu.setReal(reference, [float(value)])
+            elif variable.type == "Integer":
+                self.fmu.setInteger(reference, [int(value)])
+            else:
+                self.fmu.setString(reference, [str(value)])
+
+    def get(self, name: str):
+        """The value of the variable ``name`` (float, int or str)."""
+        variable = self.variables[name]
+        reference = [variable.valueReference]
+        if variable.type == "Real":
+            return self.fmu.getReal(reference)[0]
+        if variable.type == "Integer":
+            return self.fmu.getInteger(reference)[0]
+        return self.fmu.getString(reference)[0].decode()
+
+    def reals(self, names) -> list[float]:
+        """The values of the Real variables ``names``, in one fmi2GetReal call."""
+        return list(self.fmu.getReal([self.variables[name].valueReference for name in names]))
+
+    def initialise(self, **values) -> None:
+        """setupExperiment(0), enter initialisation, set ``values``, exit initialisation."""
+        self._initialised = True
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.set(**values)
+        self.fmu.exitInitializationMode()
+
+    def step(self, size: float = 0.1) -> int:
+        """One fmi2DoStep of ``size`` seconds from the current time; its fmi2Status."""
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=size)
+        except FMICallException as error:
+            return error.status
+        self.time += size
+        return FMI_OK
+
+    def free(self) -> None:
+        """Terminate (if initialised) and free the instance; forget its messages."""
+        if not self._freed:
+            self._freed = True
+            try:
+                if self._initialised:
+                    self.fmu.terminate()
+            finally:
+                self.fmu.freeInstance()
+                _MESSAGES.pop(self.name, None)
+
+    def __enter__(self) -> Slave:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.free()
+
+
+def band_values(slave: Slave, name: str, n_bands: int = 25) -> list[float]:
+    """The values of the band output ``name[1..n_bands]`` of ``slave``."""
+    return slave.reals([f"{name}[{i}]" for i in range(1, n_bands + 1)])
+
+
+def simulate(fmu: str | Path, start_values: dict, *, stop_time: float = 1.0) -> dict:
+    """Run ``fmu`` with ``fmpy.simulate_fmu`` from 0 to ``stop_time`` in one communication step.
+
+    Returns a report: the outputs and the Real/Integer parameters at the last time, the last
+    time and whether it equals the stop time (fmpy stops early, without an exception, when a
+    step returns fmi2Discard), every logged message, and a failure of an FMI call (``error``).
+    The extraction is removed afterwards.
+    """
+    from fmpy import extract, read_model_description, simulate_fmu
+
+    fmu = Path(fmu).resolve()
+    model_description = read_model_description(str(fmu))
+    variables = model_description.modelVariables
+    outputs = [v.name for v in variables if v.causality == "output"]
+    parameters = [v.name for v in variables if v.causality == "parameter" and v.type != "String"]
+    messages: list[dict] = []
+
+    def logger(_environment, _instance, status, category, message):
+        messages.append(
+            {
+                "status": int(status),
+                "category": (category or b"").decode("utf-8", "replace"),
+                "message": (message or b"").decode("utf-8", "replace"),
+            }
+        )
+
+    unzipdir = extract(str(fmu))
+    report: dict = {
+        "fmu": str(fmu),
+        "unzipdir": str(Path(unzipdir).resolve()),
+        "start_values": start_values,
+        "stop_time": stop_time,
+        "last_time": None,
+        "complete": False,
+        "outputs": {},
+        "parameters": {},
+        "messages": messages,
+        "error": None,
+    }
+    try:
+        result = simulate_fmu(
+            unzipdir,
+            start_values=start_values,
+            output=outputs + parameters,
+            stop_time=stop_time,
+            output_interval=stop_time,
+            debug_logging=True,
+            logger=logger,
+        )
+        last = result[-1]
+        report["last_time"] = float(last["time"])
+        report["complete"] = math.isclose(report["last_time"], stop_time)
+        report["outputs"] = {name: float(last[name]) for name in outputs}
+        report["parameters"] = {name: float(last[name]) for name in parameters}
+    except Exception as error:  # an FMI call failed: report it, do not hide it
+        report["error"] = f"{type(error).__name__}: {error}"
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
+    return report
+
+
+def time_series(
+    fmu: str | Path, *, start_time: float, stop_time: float, step: float, output: list[str]
+):
+    """``fmpy.simulate_fmu`` of ``fmu`` with communication step ``step`` (s), ``output``
+    recorded at every step (fmpy's structured array, time first).
+
+    Raises
+    ------
+    RuntimeError
+        If the run stopped before ``stop_time`` (a step returned fmi2Discard: fmpy then stops
+        without an exception), with the messages of error status the FMU logged.
+    """
+    from fmpy import simulate_fmu
+
+    errors: list[str] = []
+
+    def logger(_environment, _instance, status, _category, message):
+        if int(status) >= FMI_ERROR:
+            errors.append((message or b"").decode("utf-8", "replace"))
+
+    result = simulate_fmu(
+        str(fmu),
+        start_time=start_time,
+        stop_time=stop_time,
+        output_interval=step,
+        output=list(output),
+        debug_logging=True,
+        logger=logger,
+    )
+    last = float(result["time"][-1])
+    if not math.isclose(last, stop_time, rel_tol=1e-9, abs_tol=1e-12):
+        raise RuntimeError(f"the simulation stopped at t = {last} s of {stop_time} s: {errors}")
+    return result

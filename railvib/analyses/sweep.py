@@ -1,0 +1,530 @@
+"""Parameter sweeps on Dask: the Cartesian product of :func:`railvib.predict` cases.
+
+``railvib.sweep(scenario="site_w", speed=[27.8, 44.4], distance=[10, 20, 30],
+stiffness_scatter=[0.2, 0.5])`` runs every combination (speed × distance × scatter) as one
+prediction at one distance, on ``dask.distributed``: a local cluster of worker *processes* by
+default (``workers``, default the CPU count), or an existing cluster (``scheduler``, its
+address), so that a sweep that outgrows one machine runs unchanged on many.
+
+Cases are grouped by distance (the point-load tables of the soil are cached per distance set)
+and the groups split so that every worker gets at least two tasks. A worker process keeps
+railvib's caches (:data:`railvib.physics.soil.transfer_cache`, ``railvib.base.memo``) across its
+tasks:
+the soil's strip-stiffness tables are computed once per worker, later cases cost the warm price.
+Each case is computed exactly as ``railvib.predict(scenario=..., speed=..., distance=...,
+stiffness_scatter=...)`` with a scalar distance, so the results equal a direct call.
+
+``fmu=PATH`` runs the same cases through an FMU (RailVib.fmu) with fmpy on the workers instead
+(:mod:`railvib.analyses.sweep_fmu`): the FMU is extracted once per worker process and every case is
+a
+fresh instance of it, freed after its outputs are read. The FMU's outputs are v_total, v_static,
+v_dynamic and F_dynamic; a tool-chain validator compares them with the library's sweep.
+
+A case that fails on a worker (an exception, or a worker process that dies) is reported by
+its parameters in :attr:`SweepResult.failures`; the results of the other cases are kept.
+A script that runs a local cluster must guard its top level with
+``if __name__ == "__main__":`` (the worker processes are spawned and import it). Requires the
+``sweep`` extra (``pip install 'railvib[sweep]'``: dask[distributed] and xarray; xarray only for
+NetCDF output).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import logging
+import math
+import os
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..base.validate import check_int
+from ..engine.case import check_distances, check_fmu_argument, check_speed
+from ..engine.options import OPTION, SWEEP_AXES
+from ..engine.predict import predict
+from ..io.models import load_scenario
+from ..physics.passage import BandGrid
+
+#: Band columns of the tidy table: (CSV name, Prediction attribute), as ``predict --format csv``.
+COLUMNS = (
+    ("v_total_m_per_s", "total"),
+    ("v_static_m_per_s", "static"),
+    ("v_quasi_static_m_per_s", "quasi_static"),
+    ("v_scattered_m_per_s", "scattered"),
+    ("v_dynamic_m_per_s", "dynamic"),
+)
+#: The columns an FMU provides (it has no quasi-static and scattered outputs).
+FMU_COLUMNS = ("v_total_m_per_s", "v_static_m_per_s", "v_dynamic_m_per_s")
+LOAD_COLUMN = "F_dynamic_N"
+CASE_COLUMNS = ("case", "speed_m_per_s", "speed_km_per_h", "distance_m", "stiffness_scatter")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Case:
+    """One prediction of a sweep: SI units (speed m/s, distance m, scatter 1)."""
+
+    index: int
+    speed: float
+    distance: float
+    stiffness_scatter: float
+
+    def describe(self, scenario: str) -> str:
+        """The case by its parameters, for messages."""
+        return (
+            f"case {self.index} (scenario {scenario!r}, speed {self.speed * 3.6:g} km/h, "
+            f"distance {self.distance:g} m, stiffness scatter {self.stiffness_scatter:g})"
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepResult:
+    """The results of :func:`sweep`.
+
+    Attributes
+    ----------
+    scenario : str
+        The scenario's name.
+    speeds, distances, scatters : tuple of float
+        The swept values (m/s, m, 1), in the order given.
+    cases : tuple of Case
+        Every case, index = position in the Cartesian product (speed slowest, scatter fastest).
+    band_centres : ndarray
+        Nominal one-third-octave band centres, Hz.
+    values : dict of str to ndarray
+        Per column (``v_total_m_per_s``, …, ``F_dynamic_N``) an array of shape
+        (n_speeds, n_distances, n_scatters, n_bands); NaN only where a case failed.
+    failures : dict of int to str
+        Case index → message (naming the case) for every failed case.
+    source : str
+        ``"railvib.engine.predict"`` or ``"fmu:<file name>"``.
+    """
+
+    scenario: str
+    speeds: tuple[float, ...]
+    distances: tuple[float, ...]
+    scatters: tuple[float, ...]
+    cases: tuple[Case, ...]
+    band_centres: np.ndarray
+    values: dict = field(default_factory=dict)
+    failures: dict = field(default_factory=dict)
+    source: str = "railvib.engine.predict"
+
+    @property
+    def columns(self) -> list[str]:
+        """The columns of :meth:`rows`: case parameters, band centre, band values."""
+        return [*CASE_COLUMNS, "band_centre_Hz", *self.values]
+
+    def rows(self) -> list[dict]:
+        """The tidy table: one row per successful case × band."""
+        rows = []
+        for case in self.cases:
+            if case.index in self.failures:
+                continue
+            where = self._position(case)
+            for j, centre in enumerate(self.band_centres):
+                row = {
+                    "case": case.index,
+                    "speed_m_per_s": case.speed,
+                    "speed_km_per_h": case.speed * 3.6,
+                    "distance_m": case.distance,
+                    "stiffness_scatter": case.stiffness_scatter,
+                    "band_centre_Hz": float(centre),
+                }
+                for name, array in self.values.items():
+                    row[name] = float(array[(*where, j)])
+                rows.append(row)
+        return rows
+
+    def _position(self, case: Case) -> tuple[int, int, int]:
+        per_speed = len(self.distances) * len(self.scatters)
+        return (
+            case.index // per_speed,
+            (case.index // len(self.scatters)) % len(self.distances),
+            case.index % len(self.scatters),
+        )
+
+    def csv(self) -> str:
+        """The tidy table as CSV text (header line, ``repr``-exact floats)."""
+
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=self.columns, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(self.rows())
+        return buffer.getvalue()
+
+    def dataset(self):
+        """The results as an ``xarray.Dataset`` (dims speed, distance, stiffness_scatter, band;
+        failed cases are NaN, the netCDF convention for missing values). Needs xarray."""
+        import xarray  # deferred: the sweep extra, only for NetCDF
+
+        dims = ("speed", "distance", "stiffness_scatter", "band_centre")
+        variables = {name: (dims, array) for name, array in self.values.items()}
+        coordinates = {
+            "speed": ("speed", np.array(self.speeds), {"units": "m/s"}),
+            "distance": ("distance", np.array(self.distances), {"units": "m"}),
+            "stiffness_scatter": ("stiffness_scatter", np.array(self.scatters), {"units": "1"}),
+            "band_centre": ("band_centre", np.array(self.band_centres), {"units": "Hz"}),
+        }
+        attributes = {
+            "scenario": self.scenario,
+            "source": self.source,
+            "failed_cases": ", ".join(str(i) for i in sorted(self.failures)) or "none",
+        }
+        return xarray.Dataset(variables, coords=coordinates, attrs=attributes)
+
+
+# --------------------------------------------------------------------------- the sweep
+def sweep(
+    *,
+    speed: Sequence[float] | float,
+    distance: Sequence[float] | float,
+    stiffness_scatter: Sequence[float] | float = 0.5,
+    scenario: str = "standard",
+    method: str = "expectation",
+    realisations: int = 100,
+    seed: int = 1,
+    points_per_band: int = 16,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    fmu: str | os.PathLike | None = None,
+    progress: bool | Callable[[int, int], None] = False,
+) -> SweepResult:
+    """Run the Cartesian product of predictions (speed × distance × scatter) on Dask.
+
+    Parameters
+    ----------
+    speed : float or sequence of float
+        Train speeds, m/s, each in (0, 0.85 v_S,min of the scenario's soil).
+    distance : float or sequence of float
+        Receiver distances from the track, m, > 0.
+    stiffness_scatter : float or sequence of float
+        Support stiffness scatter q, 1, in [0, 0.95].
+    scenario : str
+        Name of a scenario in ``models/scenarios``.
+    method, realisations, seed : optional
+        As :func:`railvib.predict` (expectation by default).
+    points_per_band : int
+        Frequency points per band, in [1, 4096] (16 as predict; an FMU always uses 16).
+    workers : int, optional
+        Worker processes of the local cluster, >= 1 (default the CPU count).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (then ``workers`` must not be given).
+    fmu : path, optional
+        Run the cases through this FMU (fmpy on the workers) instead of railvib.predict.
+    progress : bool or callable
+        True: a progress bar on stderr; a callable gets (cases done, cases in all).
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    ValueError
+        For a bad argument (naming it and its allowed range), a missing ``dask.distributed``,
+        or a scheduler that cannot be reached.
+    """
+    plan = _plan(
+        scenario=scenario,
+        speed=speed,
+        distance=distance,
+        stiffness_scatter=stiffness_scatter,
+        method=method,
+        realisations=realisations,
+        seed=seed,
+        points_per_band=points_per_band,
+        fmu=fmu,
+    )
+    if workers is not None and scheduler is not None:
+        raise ValueError("give either workers (a local cluster) or scheduler, not both")
+    if workers is not None:
+        workers = check_int("workers", workers, 1, 1024)
+    if scheduler is not None and not (isinstance(scheduler, str) and scheduler):
+        raise ValueError(f"scheduler must be an address string, got {scheduler!r}")
+    report = _progress(progress)
+    distributed = _import_distributed()
+    with _client(distributed, workers, scheduler) as client:
+        outcomes = _run(distributed, client, plan, report)
+    return _collect(plan, outcomes)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Plan:
+    scenario: str
+    speeds: tuple[float, ...]
+    distances: tuple[float, ...]
+    scatters: tuple[float, ...]
+    cases: tuple[Case, ...]
+    settings: dict
+    fmu: Path | None
+    band_centres: np.ndarray
+
+
+def _axis_value(name: str, value: float, soil) -> float:
+    """One value of the sweep's axis ``name`` (an option of :data:`SWEEP_AXES`), checked by the
+    case layer as predict checks it."""
+    if name == "speed":
+        return check_speed(value, soil)
+    if name == "distance":
+        return float(check_distances(value))
+    return OPTION[name].check(value)
+
+
+def _values(name: str, value: object) -> tuple[float, ...]:
+    array = np.atleast_1d(np.asarray(value, dtype=float)) if value is not None else np.zeros(0)
+    if array.ndim != 1 or array.size == 0:
+        raise ValueError(f"{name} must be a number or a non-empty list of numbers, got {value!r}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return tuple(float(v) for v in array)
+
+
+def _plan(*, scenario, speed, distance, stiffness_scatter, method, realisations, seed,
+          points_per_band, fmu) -> _Plan:  # fmt: skip
+
+    if not isinstance(scenario, str):
+        raise ValueError(f"scenario must be the name of a scenario, got {scenario!r}")
+    loaded = load_scenario(scenario)
+    given = {"speed": speed, "distance": distance, "stiffness_scatter": stiffness_scatter}
+    speeds, distances, scatters = (
+        tuple(_axis_value(name, value, loaded.soil) for value in _values(name, given[name]))
+        for name in SWEEP_AXES
+    )
+    OPTION["method"].check(method)
+    realisations = OPTION["realisations"].check(realisations)
+    seed = check_fmu_argument("seed", seed)  # the FMU's range: a sweep may run through it
+    points_per_band = check_int("points_per_band", points_per_band, 1, 4096)
+    path = None
+    if fmu is not None:
+        path = Path(fmu)
+        if path.suffix.lower() != ".fmu" or not path.is_file():
+            raise ValueError(f"fmu must name an existing .fmu file, got {str(path)!r}")
+        if points_per_band != 16:
+            raise ValueError(f"an FMU sweep uses 16 points per band, got {points_per_band}")
+    product = itertools.product(speeds, distances, scatters)
+    cases = tuple(
+        Case(index=i, speed=v, distance=x, stiffness_scatter=q)
+        for i, (v, x, q) in enumerate(product)
+    )
+    settings = {
+        "scenario": scenario,
+        "method": method,
+        "realisations": realisations,
+        "seed": seed,
+        "points_per_band": points_per_band,
+    }
+    return _Plan(
+        scenario=scenario,
+        speeds=speeds,
+        distances=distances,
+        scatters=scatters,
+        cases=cases,
+        settings=settings,
+        fmu=path,
+        band_centres=BandGrid(points_per_band=points_per_band).nominal,
+    )
+
+
+def _import_distributed():
+    try:
+        import distributed  # deferred: the sweep extra (dask)
+    except ImportError:
+        raise ValueError(
+            "railvib sweep needs distributed, which is not installed: pip install 'railvib[sweep]'"
+        ) from None
+    return distributed
+
+
+#: Dask's setting of the glibc trim threshold its nannies give their worker processes.
+_TRIM_SETTING = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
+
+
+class _client:
+    """Context manager: a Client of a new local cluster, or of the given scheduler."""
+
+    def __init__(self, distributed, workers: int | None, scheduler: str | None):
+        self._distributed = distributed
+        self._workers = workers
+        self._scheduler = scheduler
+        self._cluster = None
+        self._client = None
+
+    def __enter__(self):
+        distributed = self._distributed
+        if self._scheduler is None:
+            import dask  # deferred: the sweep extra
+
+            count = self._workers or os.cpu_count() or 1
+            # Dask starts its workers with MALLOC_TRIM_THRESHOLD_=65536, which also fixes glibc's
+            # mmap threshold at 128 kB: every large numpy temporary is then mapped and faulted in
+            # anew, and a cold prediction takes 1.7x as long (4.2 s against 2.4 s for site W).
+            # railvib's workers keep glibc's adaptive default (a value the user set stays).
+            with dask.config.set({_TRIM_SETTING: None}):
+                self._cluster = distributed.LocalCluster(
+                    n_workers=count,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",  # a free port: no clash with other clusters
+                    silence_logs=logging.ERROR,
+                )
+            self._client = distributed.Client(self._cluster)
+        else:
+            try:
+                self._client = distributed.Client(self._scheduler, timeout=10)
+            except (OSError, TimeoutError, ValueError) as error:
+                raise ValueError(
+                    f"cannot connect to the Dask scheduler {self._scheduler!r}: {error}"
+                ) from None
+        return self._client
+
+    def __exit__(self, *exc) -> None:
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def _groups(cases: Sequence[Case], workers: int) -> list[list[Case]]:
+    """Cases grouped by distance (shared point-load tables), split so that there are at least
+    two tasks per worker."""
+    by_distance: dict[float, list[Case]] = {}
+    for case in cases:
+        by_distance.setdefault(case.distance, []).append(case)
+    pieces = max(1, math.ceil(2 * workers / len(by_distance)))
+    groups = []
+    for members in by_distance.values():
+        size = max(1, math.ceil(len(members) / pieces))
+        groups.extend(members[i : i + size] for i in range(0, len(members), size))
+    return groups
+
+
+def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | None, str | None]]:
+    """Submit the groups, collect (values, error) per case index as they complete."""
+    workers = max(1, len(client.scheduler_info().get("workers", {})))
+    groups = _groups(plan.cases, workers)
+    if plan.fmu is None:
+        function, arguments = run_cases, plan.settings
+    else:
+        from . import sweep_fmu  # deferred: it imports dask's distributed (the sweep extra)
+
+        function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
+    futures = {}
+    for group in groups:
+        payload = [(c.index, c.speed, c.distance, c.stiffness_scatter) for c in group]
+        future = client.submit(function, payload, arguments, pure=False)
+        futures[future] = group
+    outcomes: dict[int, tuple[dict | None, str | None]] = {}
+    report(0, len(plan.cases))
+    for future in distributed.as_completed(futures):
+        group = futures[future]
+        try:
+            results = future.result()
+        except Exception as error:  # the worker died, or the task could not run
+            results = [(c.index, None, f"{type(error).__name__}: {error}") for c in group]
+        for index, values, message in results:
+            outcomes[index] = (values, message)
+        report(len(outcomes), len(plan.cases))
+    return outcomes
+
+
+def _collect(plan: _Plan, outcomes: dict) -> SweepResult:
+    names = (*FMU_COLUMNS, LOAD_COLUMN) if plan.fmu else (*(n for n, _ in COLUMNS), LOAD_COLUMN)
+    shape = (len(plan.speeds), len(plan.distances), len(plan.scatters), len(plan.band_centres))
+    values = {name: np.full(shape, np.nan) for name in names}
+    failures = {}
+    result = SweepResult(
+        scenario=plan.scenario,
+        speeds=plan.speeds,
+        distances=plan.distances,
+        scatters=plan.scatters,
+        cases=plan.cases,
+        band_centres=np.asarray(plan.band_centres, dtype=float),
+        values=values,
+        failures=failures,
+        source=f"fmu:{plan.fmu.name}" if plan.fmu else "railvib.engine.predict",
+    )
+    for case in plan.cases:
+        case_values, message = outcomes.get(case.index, (None, "no result was returned"))
+        if message is None:
+            bad = [n for n in names if not np.all(np.isfinite(case_values[n]))]
+            if bad:
+                message = f"non-finite {', '.join(bad)}"
+        if message is not None:
+            failures[case.index] = f"{case.describe(plan.scenario)} failed: {message}"
+            continue
+        where = result._position(case)
+        for name in names:
+            values[name][where] = case_values[name]
+    for array in values.values():
+        array.setflags(write=False)
+    return result
+
+
+# --------------------------------------------------------------------------- on the workers
+def run_cases(cases: list[tuple], settings: dict) -> list[tuple[int, dict | None, str | None]]:
+    """Worker task: each case (index, speed, distance, scatter) through railvib.predict.
+
+    Returns (index, {column: band values}, None) or (index, None, message) per case; an
+    exception of one case does not stop the others.
+    """
+    results = []
+    for index, speed, distance, scatter in cases:
+        try:
+            results.append((index, _evaluate(speed, distance, scatter, settings), None))
+        except Exception as error:
+            results.append((index, None, f"{type(error).__name__}: {error}"))
+    return results
+
+
+def _evaluate(speed: float, distance: float, scatter: float, settings: dict) -> dict:
+    """One case: railvib.predict with a scalar distance; the band columns as arrays."""
+
+    prediction = predict(
+        scenario=load_scenario(settings["scenario"]),
+        speed=speed,
+        stiffness_scatter=scatter,
+        distance=distance,
+        method=settings["method"],
+        realisations=settings["realisations"],
+        seed=settings["seed"],
+        grid=BandGrid(points_per_band=settings["points_per_band"]),
+    )
+    values = {name: np.asarray(getattr(prediction, attribute)) for name, attribute in COLUMNS}
+    values[LOAD_COLUMN] = np.asarray(prediction.dynamic_load)
+    return values
+
+
+# --------------------------------------------------------------------------- progress
+def _progress(progress: bool | Callable[[int, int], None]) -> Callable[[int, int], None]:
+    if callable(progress):
+        return progress
+    if progress:
+        return _ProgressBar()
+    return lambda done, total: None
+
+
+class _ProgressBar:
+    """Cases done on stderr: one redrawn line on a terminal, else a line per 10 %."""
+
+    def __init__(self, width: int = 30):
+        self.width = width
+        self.terminal = sys.stderr.isatty()
+        self.shown = -1
+
+    def __call__(self, done: int, total: int) -> None:
+        fraction = done / total if total else 1.0
+        if not self.terminal:
+            tenth = int(10 * fraction)
+            if tenth == self.shown and done < total:
+                return
+            self.shown = tenth
+        filled = int(round(self.width * fraction))
+        bar = "#" * filled + "-" * (self.width - filled)
+        end = "\n" if (done >= total or not self.terminal) else ""
+        sys.stderr.write(f"\rsweep [{bar}] {done}/{total} cases{end}")
+        sys.stderr.flush()

@@ -1,0 +1,645 @@
+r"""The passage of a train as a time signal: vertical ground velocity at the receiver.
+
+:func:`passage_signal` turns the frequency-domain model of :func:`railvib.predict` into one
+realisation of the ground velocity v(t) at distance x from the track while the whole train
+passes, so that a system simulation (a building, a machine foundation) can be driven by it. Its
+one-third-octave analysis (:func:`railvib.physics.bands.band_values_from_signal`) reproduces the
+band
+spectra of :func:`railvib.predict`; ``tests/test_signal.py`` states the tolerances (the
+quasi-static part to 3 %, the dynamic part of every realisation to 1 % from 1.6 Hz on, the
+seed average of the total within 25 % of predict's expectation in every band, v_rms to 2 %).
+
+Synthesis
+---------
+The signal is built for one axle and then for the train:
+
+1. **Moving static loads** of one axle, one support realisation (seeded): the quasi-static part
+   ``iω F_0 μ(ω) Ĥ_S(x, ω/v_T, ω)/v_T`` (:func:`railvib.physics.pulses.moving_load_transfer`) on the
+   lines f_n = n/T_1 of the single-axle window, plus the scattered axle pulses of ONE random
+   support (:func:`railvib.physics.pulses.scattered_realisations` with ``realisations=1`` and
+   ``numpy.random.default_rng(seed)``: the support that ``predict(method="monte-carlo",
+   realisations=1, seed=seed)`` draws) on the lines of the shorter source window T_S inside it
+   (below; the point transfer functions H_S(x, y_j, f) are the costly part, one wavenumber
+   integral per line).
+2. **Dynamic loads** of one axle: a random-phase realisation of their spectrum. The energy
+   density that :func:`railvib.predict` integrates against |X|² — per irregularity type, the
+   band amplitude s_b² times |H H_T|² G on the band grid, linear between its nodes (the
+   band-smooth shape), over the bandwidth (:func:`dynamic_density`) — averaged over each line's
+   cell sets the modulus of the lines inside the bands; the phases are uniform random from the
+   same generator (after the support). The noise of band b is localised in time by that band's
+   envelope: the axle at y = v_T t brings the energy h(y)² |ω H_S(x, y, ω)|² dt (the terms of
+   predict's G, summed over the band's lines), delayed by the group delay of H_S; the amplitude
+   sqrt(envelope) is smoothed to a bandwidth of 1/8 of the band (Gaussian) and normalised to
+   mean square 1. All axles see the same irregularities (predict's assumption), so they share
+   this realisation, delayed.
+3. **The train**: the single-axle signal v_1 (static + dynamic) is zero-padded to the whole
+   passage and multiplied in the frequency domain by the exact complex axle-sequence spectrum
+   X(f) = Σ_k exp(−iω T_k) (T_k = offset_k / v_T), on the fine grid of the whole passage (step
+   1 / passage window, so the train's lines, v_T / 250 m wide, are resolved):
+   v(t) = Σ_k v_1(t − T_k) exactly, with fractional delays.
+4. **Spectrum matching of the dynamic loads.** Localisation spreads each line over its
+   neighbours, and a band of the train spectrum holds only a few strong lines of |X|²: one
+   realisation's band energies scatter around predict's (by a factor 0.1–3). As in
+   spectrum-compatible ground-motion synthesis, the train's dynamic spectrum is multiplied by a
+   gain that is constant inside each band (smooth steps at the edges, :func:`_band_gain`),
+   iterated until the band analysis of the faded signal gives predict's dynamic band energies
+   (the gains are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). A band more
+   than some 20 dB below a neighbour's strong train line can stay above its target: the
+   analysis of a record a few seconds long leaks that line into it (seen at 100 m/s on the
+   site-W soil, 2.5 Hz band; at 160 km/h every band from 1.6 Hz on is matched to 1 %). The
+   static part is not matched: it is one support realisation, and its seed average converges
+   to predict's expectation.
+
+The static loads keep their lines below the lowest band (the quasi-static bump); no line
+above the upper edge of the highest band (281.8 Hz) is synthesised.
+
+Normalisation
+-------------
+As in :mod:`railvib.physics.bands`, V(f) = ∫ v(t) e^{−i2πft} dt. A window of length T = N/f_s
+sampled
+at f_s holds the lines f_n = n/T; with V_n = V(f_n) the samples of the continuous transform,
+
+    v(t_0 + k/f_s) = (1/T) Σ_n V_n e^{i2πf_n (t_0 + k/f_s)} = f_s · irfft(V_n e^{i2πf_n t_0})_k,
+
+i.e. v = IFFT · N·df with df = 1/T, the inverse of ``bands.fourier_transform`` (V = dt·rfft(v)).
+So Σ_b v_b² T_ref = ∫ v² dt (Parseval) and the band values of the signal are sqrt(E_b/T_ref)
+with the energies E_b = 2∫_band |V|² df of predict. The acceleration is the spectral derivative
+a = irfft(iω · rfft(v)) of the final (faded) velocity, so a = dv/dt exactly for the sampled,
+band-limited signal.
+
+Time axis and passage window
+----------------------------
+t = 0 is the moment the FIRST axle passes the receiver's cross-section (y = 0); axle k passes at
+T_k, the last at T_N = (first-to-last axle distance) / v_T. The model's scattered and dynamic
+sources act on the track section |y| ≤ L/2 (the excitation points, Hanning window); the
+quasi-static part comes from the infinite track. The passage window is
+
+    start = −L/(2 v_T) − t_m,     end ≈ T_N + L/(2 v_T) + r_max / c + t_m
+
+(``end`` rounded up to whole samples): from the first axle t_m before entering the section to
+the last axle having left it and its waves having travelled r_max = sqrt(x² + (L/2)²) at
+c = 0.9 times the slowest shear-wave velocity of the soil. The margin t_m = max(0.25 s,
+50 m / v_T) holds the quasi-static tails. One axle's source window (scattered and dynamic
+loads) runs from −L/(2 v_T) − 0.25 s to L/(2 v_T) + r_max/c + 0.25 s (the filter's and the
+soil's ringing), its single-axle window (quasi-static) from ``start`` over L/v_T + r_max/c +
+2 t_m. Over the first and last t_m of the passage window the signal is faded in and out with a
+raised cosine (it carries only the quasi-static tails of axles more than L/2 + 50 m away
+there), so the velocity is continuous, and it is EXACTLY zero before ``start`` and after
+``end`` (and at both); with ``duration`` longer than the window the samples after ``end`` are
+zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import fft
+
+from ..base.memo import cached
+from ..physics.bands import BandGrid, _band_energies
+from ..physics.irregularity import IrregularitySpectra
+from ..physics.pulses import ExcitationPoints, _filter_statistics, scattered_realisations
+from ..physics.soil import point_transfer_table
+from ..physics.track import Track
+from ..physics.vehicle import Vehicle
+from .case import (
+    MAX_SAMPLING_RATE,  # noqa: F401 - the bound of sampling_rate, named here as before
+    ArgumentError,
+    Case,
+    SignalCase,
+    signal_case,
+    slowest_shear_wave_velocity,
+    with_sampling,
+)
+from .sources import dynamic_sources, filter_function, grid_transfer, quasi_static
+
+__all__ = ["PassageSignal", "passage_signal", "passage_signal_case"]
+
+#: Ringing time of the track filter and the soil after a source acts, s: the smallest margin
+#: t_m of the passage window, and the margin of the source window.
+RINGING_TIME = 0.25
+#: Distance the train covers in the margin t_m of the passage window, m (quasi-static tails).
+MARGIN_DISTANCE = 50.0
+#: Wave speed of the travel time r_max / c, as a fraction of the slowest shear-wave velocity.
+TRAVEL_SPEED_FRACTION = 0.9
+#: Shear-wave velocity assumed when the soil does not say (m/s): a soft soil, a long window.
+FALLBACK_SHEAR_WAVE_VELOCITY = 100.0
+#: Sub-samples per grid line when the dynamic loads' density is averaged over the line's cell.
+CELL_SAMPLES = 16
+#: The modulation of a band's dynamic loads is smoothed to a bandwidth of (band width) / this.
+ENVELOPE_RESOLUTION = 8.0
+#: Largest correction of a band's amplitude by the match: a factor 10 up or down.
+MAX_LOG_GAIN = float(np.log(10.0))
+#: Half-width of the smooth step of the matching gain at a band edge, in bands.
+GAIN_TRANSITION = 0.1
+#: Zero-padding factor of the band analysis that the dynamic loads are matched on, and the
+#: fixed-point iterations of the match.
+ANALYSIS_PADDING = 8
+#: The match analyses the signal at a rate of at least this times twice the top band edge.
+DECIMATION_HEADROOM = 1.1
+MATCH_ITERATIONS = 12
+
+
+@dataclass(frozen=True, kw_only=True)
+class PassageSignal:
+    """Result of :func:`passage_signal`: one realisation of the ground velocity of a passage.
+
+    All arrays are sampled at ``sampling_rate`` on ``time``; they are read-only.
+
+    Attributes
+    ----------
+    time : ndarray
+        Sample times, s; t = 0 when the first axle passes the receiver, ``time[0] == start``.
+    velocity : ndarray
+        Vertical ground velocity v(t), m/s (``static + dynamic``).
+    acceleration : ndarray
+        Vertical ground acceleration dv/dt, m/s² (spectral derivative).
+    static, dynamic : ndarray
+        The parts of ``velocity`` from the moving static loads (quasi-static and scattered
+        pulses) and from the dynamic loads, m/s.
+    start, end : float
+        Passage window, s: the signal is zero before ``start`` and after ``end``.
+    first_axle, last_axle : float
+        When the first axle (0 s) and the last axle pass the receiver, s.
+    sampling_rate : float
+        Samples per second, Hz.
+    distance : float
+        Receiver distance from the track, m.
+    speed : float
+        Train speed, m/s.
+    settings : dict
+        How the signal was made (seed, scatter, filter, window lengths, grid steps, ...).
+    """
+
+    time: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    static: np.ndarray
+    dynamic: np.ndarray
+    start: float
+    end: float
+    first_axle: float
+    last_axle: float
+    sampling_rate: float
+    distance: float
+    speed: float
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        """Length of the passage window ``end - start``, s."""
+        return self.end - self.start
+
+    def at(self, t: object) -> tuple[np.ndarray, np.ndarray]:
+        """Velocity (m/s) and acceleration (m/s²) at times ``t`` (s), linear between samples.
+
+        Zero before ``start`` and after ``end``; the same value for a time whichever way it was
+        reached (no state), so a host's step size cannot change it.
+        """
+        t = np.asarray(t, dtype=float)
+        v = np.interp(t, self.time, self.velocity, left=0.0, right=0.0)
+        a = np.interp(t, self.time, self.acceleration, left=0.0, right=0.0)
+        outside = (t < self.start) | (t > self.end)
+        return np.where(outside, 0.0, v), np.where(outside, 0.0, a)
+
+
+def passage_signal(
+    *,
+    speed: float,
+    sampling_rate: float = 1024.0,
+    duration: float | None = None,
+    stiffness_scatter: float = 0.5,
+    distance: float = 10.0,
+    scenario: object | None = None,
+    track: Track | None = None,
+    soil: object | None = None,
+    vehicle: Vehicle | None = None,
+    irregularities: IrregularitySpectra | None = None,
+    points: ExcitationPoints | None = None,
+    wheelset_mass: float | None = None,
+    axle_load: float | None = None,
+    seed: int | None = 1,
+    pulse_filter: str = "track",
+    support: str = "continuous",
+    grid: BandGrid | None = None,
+    unevenness: object = "paper",
+    axle_box_acceleration: object = None,
+) -> PassageSignal:
+    """Synthesise the vertical ground velocity of one train passage at one receiver.
+
+    The arguments shared with :func:`railvib.predict` mean the same and are checked the same
+    way; the module docstring describes the synthesis, its normalisation and the time axis.
+
+    Parameters
+    ----------
+    speed : float
+        Train speed v_T, m/s (subsonic: below 0.85 of the slowest shear-wave velocity).
+    sampling_rate : float
+        Samples per second f_s, Hz, above twice the upper edge of the highest band (563.7 Hz
+        for 250 Hz) and at most 100 kHz.
+    duration : float, optional
+        Length of the returned signal from ``start``, s, at least the passage window (zeros
+        after ``end``); default the passage window.
+    stiffness_scatter : float
+        q of formula 24, in [0, 0.95].
+    distance : float
+        Receiver distance from the track centre line, m, > 0 (one receiver).
+    scenario, track, soil, vehicle, irregularities, points, wheelset_mass, axle_load :
+        The model, as for :func:`railvib.predict`.
+    seed : int or None
+        Seed of ``numpy.random.default_rng``: the support realisation, then the phases of the
+        dynamic loads. The same seed gives the same signal.
+    pulse_filter : {"track", "paper"}
+        Axle-pulse filter, as for :func:`railvib.predict`.
+    support : {"continuous", "winkler"} or support
+        Soil support of the track model, as for :func:`railvib.predict`.
+    grid : BandGrid, optional
+        The band grid of the dynamic loads' band-smooth shape and of the band range (default
+        16 points per band, 1–250 Hz).
+    unevenness, axle_box_acceleration :
+        The excitation input of the dynamic loads, as for :func:`railvib.predict`.
+
+    Returns
+    -------
+    PassageSignal
+    """
+    case = signal_case(locals())  # the parameters above, by name: one value for the case layer
+    return passage_signal_case(case)
+
+
+def passage_signal_case(
+    case: SignalCase | Case, *, sampling_rate: float = 1024.0, duration: float | None = None
+) -> PassageSignal:
+    """The :class:`PassageSignal` of a resolved case (no checks beyond the sampling).
+
+    Parameters
+    ----------
+    case : SignalCase or Case
+        A :class:`~railvib.engine.case.SignalCase`, or a one-receiver
+        :class:`~railvib.engine.case.Case`
+        (e.g. of :func:`railvib.fmu_case`) to be sampled at ``sampling_rate`` (Hz, checked as by
+        :func:`passage_signal`) over ``duration`` (s, default the passage window).
+
+    Cached in the one cache (:func:`railvib.clear_caches`) when the seed is an integer.
+    """
+    if isinstance(case, Case):
+        case = with_sampling(case, sampling_rate, duration)
+    if not case.reproducible:
+        return _passage(case)
+    return cached("passage_signal", case, lambda: _passage(case))
+
+
+@dataclass(frozen=True)
+class _Windows:
+    """The windows of a passage signal (module docstring, "Time axis and passage window")."""
+
+    fs: float
+    f_top: float
+    start: float
+    end: float
+    margin: float
+    travel: float
+    arrivals: np.ndarray
+    n_source: int
+    n_axle: int
+    n_window: int
+    n_out: int
+    offset: int
+
+    @property
+    def source_start(self) -> float:
+        return self.start + self.offset / self.fs
+
+
+def _windows(signal: SignalCase) -> _Windows:
+    case, fs = signal.case, signal.sampling_rate
+    speed, x = case.speed, case.distance[0]
+    slowest = slowest_shear_wave_velocity(case.soil) or FALLBACK_SHEAR_WAVE_VELOCITY
+    half = 0.5 * case.points.length
+    r_max = float(np.hypot(x, half))
+    travel = r_max / (TRAVEL_SPEED_FRACTION * slowest)
+    margin = max(RINGING_TIME, MARGIN_DISTANCE / speed)
+    start = -half / speed - margin
+    arrivals = case.vehicle.axle_offsets / speed
+    n_source = fft.next_fast_len(
+        int(np.ceil((2.0 * half / speed + travel + 2 * RINGING_TIME) * fs))
+    )
+    offset = int(round((margin - RINGING_TIME) * fs))
+    n_axle = int(np.ceil((2.0 * half / speed + travel + 2.0 * margin) * fs))
+    n_axle = fft.next_fast_len(max(n_axle, offset + n_source))
+    n_window = n_axle + int(np.ceil(arrivals[-1] * fs))
+    n_out = n_window
+    if signal.duration is not None:
+        if signal.duration * fs < n_window - 1e-9:
+            raise ArgumentError(
+                f"duration must be at least the passage window {n_window / fs:.6g} s, "
+                f"got {signal.duration!r}",
+                argument="duration",
+                value=signal.duration,
+                allowed=f"[{n_window / fs:.6g}, inf) s",
+            )
+        n_out = int(round(signal.duration * fs))
+    return _Windows(
+        fs=fs,
+        f_top=float(case.grid.edges[1][-1]),
+        start=start,
+        end=start + (n_window - 1) / fs,
+        margin=margin,
+        travel=travel,
+        arrivals=arrivals,
+        n_source=n_source,
+        n_axle=n_axle,
+        n_window=n_window,
+        n_out=n_out,
+        offset=offset,
+    )
+
+
+def _passage(signal: SignalCase) -> PassageSignal:
+    """Synthesise the passage (module docstring, "Synthesis", steps 1–4)."""
+    case = signal.case
+    w = _windows(signal)
+    rng = np.random.default_rng(case.seed)
+    v_static_1, transfer, f_source = _single_axle_static(case, w, rng)
+    dynamic = dynamic_sources(case, grid_transfer(case))
+    target = dynamic.band_energy(case.grid, case.vehicle, case.speed)[0]
+    v_dynamic_1 = np.zeros(w.n_axle)
+    v_dynamic_1[w.offset : w.offset + w.n_source] = _single_axle_dynamic(
+        dynamic.amplitudes,
+        dynamic.responses[:, 0],
+        transfer[0],
+        case.points,
+        f_source,
+        case.speed,
+        case.grid,
+        rng,
+        w.n_source,
+        w.fs,
+        w.source_start,
+    )
+    static, dynamic_part, gains, n_fft = _train(w, v_static_1, v_dynamic_1, case.grid, target)
+    velocity = static + dynamic_part
+    n_diff = fft.next_fast_len(w.n_window + 1)
+    spectrum = np.fft.rfft(velocity, n=n_diff)
+    omega = 2.0 * np.pi * np.fft.rfftfreq(n_diff, 1.0 / w.fs)
+    acceleration = np.fft.irfft(1j * omega * spectrum, n=n_diff)[: w.n_window]
+
+    def padded(values: np.ndarray) -> np.ndarray:
+        out = np.zeros(w.n_out)
+        out[: w.n_window] = values
+        out.setflags(write=False)
+        return out
+
+    time = w.start + np.arange(w.n_out) / w.fs
+    time.setflags(write=False)
+    return PassageSignal(
+        time=time,
+        velocity=padded(velocity),
+        acceleration=padded(acceleration),
+        static=padded(static),
+        dynamic=padded(dynamic_part),
+        start=w.start,
+        end=w.end,
+        first_axle=0.0,
+        last_axle=float(w.arrivals[-1]),
+        sampling_rate=w.fs,
+        distance=case.distance[0],
+        speed=case.speed,
+        settings=_settings(case, w, f_source, n_fft, gains),
+    )
+
+
+def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) -> dict:
+    return {
+        "seed": case.seed,
+        "stiffness_scatter": case.stiffness_scatter,
+        "pulse_filter": case.pulse_filter,
+        "support": case.support_label,
+        "track": case.track.name,
+        "axle_load": case.vehicle.axle_load,
+        "wheelset_mass": case.vehicle.wheelset_mass,
+        "axle_count": case.vehicle.axle_count,
+        "margin": w.margin,
+        "travel_time": w.travel,
+        "single_axle_window": w.n_axle / w.fs,
+        "source_window": w.n_source / w.fs,
+        "source_start": w.source_start,
+        "source_lines": int(f_source.size),
+        "line_spacing": w.fs / w.n_source,
+        "fine_line_spacing": w.fs / n_fft,
+        "f_max": w.f_top,
+        "points_per_band": case.grid.points_per_band,
+        "dynamic_band_gains": tuple(float(g) for g in gains),
+    }
+
+
+def _single_axle_static(case: Case, w: _Windows, rng: np.random.Generator):
+    """One axle's static loads over the single-axle window: the quasi-static part on its lines,
+    the scattered pulses of one random support on the shorter source window inside it (they
+    need H_S on every line). Returns the samples, H_S on the source lines and those lines."""
+    fs, x = w.fs, case.distances
+    f_axle = _lines(w.n_axle, fs, w.f_top)
+    h_f = filter_function(case)
+    spectrum = quasi_static(case, x, f_axle, h_f)[0][0]
+    v_static_1 = _synthesise(spectrum * np.exp(2j * np.pi * f_axle * w.start), w.n_axle, fs)
+    f_source = _lines(w.n_source, fs, w.f_top)
+    transfer = point_transfer_table(case.soil, x, f_source, case.points)
+    q = case.stiffness_scatter
+    if q > 0.0:
+        mean, _ = _filter_statistics(h_f, f_source, q)
+        scattered = scattered_realisations(
+            transfer,
+            h_f,
+            mean,
+            f_source,
+            case.points,
+            scatter=q,
+            realisations=1,
+            rng=rng,
+            axle_load=case.vehicle.axle_load,
+            speed=case.speed,
+        )[0, 0]
+        shifted = scattered * np.exp(2j * np.pi * f_source * w.source_start)
+        v_static_1[w.offset : w.offset + w.n_source] += _synthesise(shifted, w.n_source, fs)
+    return v_static_1, transfer, f_source
+
+
+def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
+    """The train: v(t) = Σ_k v_1(t − T_k), exact fractional delays on the fine grid, and the
+    dynamic part matched to predict's band energies. Returns (static, dynamic, gains, n_fft)."""
+    fs = w.fs
+    n_fft = fft.next_fast_len(w.n_window)
+    f_fine = np.fft.rfftfreq(n_fft, 1.0 / fs)
+    sequence = np.zeros(f_fine.size, dtype=complex)
+    for arrival in w.arrivals:  # axle by axle: no (lines x axles) temporary
+        sequence += np.exp(-2j * np.pi * f_fine * arrival)
+    parts = np.stack([v_static_1, v_dynamic_1])
+    spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
+    fade = _fade(w.n_window, int(round(w.margin * fs)))
+    spectra[1], gains = _match_bands(spectra[1], f_fine, grid, target, fade, fs)
+    trains = np.fft.irfft(spectra, n=n_fft, axis=-1)[:, : w.n_window] * fade
+    return trains[0], trains[1], gains, n_fft
+
+
+def _synthesise(spectrum: np.ndarray, n: int, fs: float) -> np.ndarray:
+    """Samples f_s · irfft of the lines 1 … len(spectrum) of a period n / f_s (line 0 zero)."""
+    lines = np.zeros(n // 2 + 1, dtype=complex)
+    lines[1 : spectrum.size + 1] = spectrum
+    return fs * np.fft.irfft(lines, n=n)
+
+
+def _fade(n: int, m: int) -> np.ndarray:
+    """1 inside, raised-cosine ramps over the first and last m samples, 0 at both ends."""
+    window = np.ones(n)
+    if m > 0:
+        m = min(m, n // 2)
+        ramp = 0.5 - 0.5 * np.cos(np.pi * np.arange(m) / m)
+        window[:m] = ramp
+        window[n - m :] = ramp[::-1]
+    return window
+
+
+def _lines(n: int, fs: float, f_top: float) -> np.ndarray:
+    """Frequencies n'/T of a window of n samples at f_s, from 1/T up to ``f_top``, Hz."""
+    f = np.arange(1, n // 2 + 1) * (fs / n)
+    return f[f <= f_top]
+
+
+def dynamic_density(
+    track, soil, track_soil, vehicle, irregularities, points, x, grid, speed, support,
+    excitation=None,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The dynamic loads' single-axle energy density on the band grid, as predict integrates it.
+
+    Returns ``(amplitudes, responses)``: per irregularity type (rows, in the order support,
+    unevenness, stiffness, sleeper) the band amplitude s_b (m, shape (4, n_bands)) and the
+    response |H H_T|² G at the grid nodes (shape (4, n_nodes)), so that predict's dynamic band
+    energy is Σ_type s_b² ∫_band response |X|² df / Δf_b (the nodes linear in between)
+    (:func:`railvib.engine.sources.dynamic_sources` of the case).
+    """
+    case = Case(
+        track=track,
+        soil=soil,
+        track_soil=track_soil,
+        support=support,
+        vehicle=vehicle,
+        irregularities=irregularities,
+        points=points,
+        speed=speed,
+        stiffness_scatter=0.0,
+        distance=(float(x),),
+        grid=grid,
+        excitation=excitation,
+    )
+    dynamic = dynamic_sources(case, grid_transfer(case))
+    return dynamic.amplitudes, dynamic.responses[:, 0]
+
+
+def _band_gain(f: np.ndarray, grid: BandGrid, log_gains: np.ndarray) -> np.ndarray:
+    """A gain that is ``exp(log_gains[b])`` inside band b, with smooth steps at the edges.
+
+    In the band coordinate p = 10·log10(f / f_lo,0) (band b is p in [b, b + 1)), the log gain
+    steps from band to band by a raised cosine over |p − edge| < ``GAIN_TRANSITION``: a gain that
+    jumps at the edges would spread the signal in time like 1/t. Beyond the first and last band
+    the gain of that band holds.
+    """
+    lower, _ = grid.edges
+    p = 10.0 * np.log10(np.maximum(f, f[f > 0][0]) / lower[0])
+    edges = np.arange(1, log_gains.size)
+    z = np.clip((p[:, None] - edges[None, :] + GAIN_TRANSITION) / (2 * GAIN_TRANSITION), 0, 1)
+    steps = 0.5 - 0.5 * np.cos(np.pi * z)  # 0 below an edge, 1 above it
+    return np.exp(log_gains[0] + steps @ np.diff(log_gains))
+
+
+def _match_bands(spectrum, f, grid, target, fade, fs):
+    """Filter ``spectrum`` (rfft lines at ``f``) so that its band energies become ``target``.
+
+    The band energies are those the analysis sees: E_b = 2 ∫_band |V|² df of the continuous
+    spectrum of the faded signal (its first ``fade.size`` samples times ``fade``), on an
+    ``ANALYSIS_PADDING``-times zero-padded grid (:func:`railvib.physics.bands.band_energies`). The
+    gain
+    is constant inside each band with smooth steps at the edges (:func:`_band_gain`); its values
+    are found by fixed-point iteration (a line near an edge also feeds the neighbouring band).
+    Returns the filtered spectrum and the gain per band.
+    """
+    n_window = fade.size
+    n_fft = 2 * (f.size - 1)
+    # the analysis at a lower rate f_s/k (every k-th sample): the spectrum ends at the top band
+    # edge (plus the fade's fraction of a hertz), so nothing aliases, and the padded FFT is small
+    _, upper = grid.edges
+    k = max(1, int(fs // (2.0 * DECIMATION_HEADROOM * upper[-1])))
+    n_pad = ANALYSIS_PADDING * len(range(0, n_window, k))
+    f_pad = np.fft.rfftfreq(n_pad, k / fs)
+    log_gains = np.zeros(grid.centres.size)
+    for _ in range(MATCH_ITERATIONS):
+        gain = _band_gain(f, grid, log_gains)
+        signal = np.fft.irfft(spectrum * gain, n=n_fft)[:n_window] * fade
+        padded = np.fft.rfft(signal[::k], n=n_pad) * (k / fs)
+        energy = _band_energies(f_pad, np.abs(padded) ** 2, grid._numbers)
+        if not np.all(energy > 0.0):
+            raise ValueError("the dynamic loads leave no energy in a band: cannot match it")
+        log_gains = log_gains + 0.5 * np.log(target / energy)
+        # a band far below its neighbours may hold more of their leakage (the finite record's
+        # spectral window) than its target: the gain stops at 1/10 rather than erase the band
+        log_gains = np.clip(log_gains, -MAX_LOG_GAIN, MAX_LOG_GAIN)
+    return spectrum * _band_gain(f, grid, log_gains), np.exp(log_gains)
+
+
+def _single_axle_dynamic(
+    amplitudes, responses, transfer, points, f, speed, grid, rng, n, fs, start
+):
+    """One axle's dynamic-load velocity over its source window (n samples from ``start``).
+
+    ``transfer`` is H_S(x, y_j, f) of the excitation points on the window's lines ``f``.
+    """
+    lower, upper = grid.edges
+    nodes = grid.frequencies
+    band = np.searchsorted(upper, f, side="right")  # band index of each line (n_bands: above)
+    band = np.minimum(band, lower.size - 1)
+    # the mean of predict's piecewise density over each line's cell [f_n - df/2, f_n + df/2]
+    # (a band narrower than the line spacing keeps its energy)
+    df = f[1] - f[0] if f.size > 1 else f[0]
+    offsets = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES - 0.5
+    sub = f[:, None] + df * offsets[None, :]
+    sub_band = np.searchsorted(upper, sub, side="right")
+    sub_inside = (sub >= lower[0]) & (sub_band < lower.size)
+    sub_band = np.minimum(sub_band, lower.size - 1)
+    density = np.zeros(sub.shape)
+    for amplitude, response in zip(amplitudes, responses, strict=True):
+        density += amplitude[sub_band] ** 2 * np.interp(sub, nodes, response)
+    density = np.where(sub_inside, 0.5 * density / grid.widths[sub_band], 0.0).mean(axis=1)
+    phases = np.exp(2j * np.pi * rng.uniform(0.0, 1.0, size=f.size))
+    lines = np.sqrt(density) * phases * np.exp(2j * np.pi * f * start)
+
+    # envelope of each band: when the energy arrives (predict's G, term by term)
+    weights = points.window[:, None] ** 2 * np.abs(transfer) ** 2
+    step = np.angle(transfer[:, 1:] * np.conj(transfer[:, :-1]))
+    delay = -step / (2.0 * np.pi * np.diff(f))[None, :]
+    delay = np.concatenate([delay, delay[:, -1:]], axis=1)
+    t = start + np.arange(n) / fs
+    arrivals = points.positions / speed
+    nu = np.fft.rfftfreq(n, 1.0 / fs)
+    signal = np.zeros(n)
+    inside = density > 0.0
+    for b in np.unique(band[inside]):
+        members = inside & (band == b)
+        w = weights[:, members]
+        energy = w.sum(axis=1)
+        if not np.any(energy > 0.0):
+            continue
+        group = np.sum(w * delay[:, members], axis=1) / np.where(energy > 0.0, energy, 1.0)
+        order = np.argsort(arrivals + group)
+        envelope = np.interp(t, (arrivals + group)[order], energy[order], left=0.0, right=0.0)
+        # the modulation, smoothed to a bandwidth well inside the band (Gaussian, sigma =
+        # width / ENVELOPE_RESOLUTION): a modulation as sharp as the sleeper passage would carry
+        # the strong high bands' energy into the weak low ones
+        sigma = grid.widths[b] / ENVELOPE_RESOLUTION
+        spectrum = np.fft.rfft(np.sqrt(envelope)) * np.exp(-0.5 * (nu / sigma) ** 2)
+        modulation = np.maximum(np.fft.irfft(spectrum, n=n), 0.0)
+        mean_square = np.mean(modulation**2)
+        if mean_square <= 0.0:
+            continue
+        noise = _synthesise(np.where(members, lines, 0.0), n, fs)
+        signal += noise * modulation / np.sqrt(mean_square)
+    return signal

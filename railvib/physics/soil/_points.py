@@ -1,0 +1,32 @@
+"""The soil's transfer functions at the excitation points of a track (paper §3.5.2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...base.memo import memoize
+from ..support import soil_kernel
+
+
+@memoize
+def point_transfer_table(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
+    """H_S(sqrt(x² + y_j²), ω) for every distance, point and frequency, m/N; (n_x, n_j, n_f).
+
+    Parameters
+    ----------
+    soil : HalfSpace or LayeredSoil
+        Anything with ``point_load_transfer(r, f)``.
+    x : ndarray
+        Receiver distances from the track, m, shape (n_x,).
+    f : ndarray
+        Frequencies, Hz, shape (n_f,).
+    points : railvib.ExcitationPoints
+        The excitation points y_j along the track.
+
+    Evaluated once per distinct radius (the points are symmetric about the receiver).
+    """
+    y = points.positions
+    radius = np.sqrt(x[:, None] ** 2 + y[None, :] ** 2)
+    unique, inverse = np.unique(np.round(radius, 9), return_inverse=True)
+    table = soil_kernel(soil, "point_load_transfer")(unique[:, None], f[None, :])
+    return table[inverse.reshape(radius.shape)]

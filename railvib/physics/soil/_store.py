@@ -1,0 +1,83 @@
+"""Precomputed soil tables on disk: computed once, loaded by every process whose code agrees.
+
+The soil's expensive results (strip tables, point-load tables, mode velocities) live in
+railvib's one cache under content keys (:func:`railvib.physics.soil._cache.cache_key`): the kind of
+result, the soil, the quadrature settings, the input arrays and :data:`CODE_VERSION`, a digest
+of the source of :mod:`railvib.physics.soil` and of the numpy and scipy versions.
+:func:`save_tables`
+writes those tables to an ``.npz`` file; :func:`load_tables` adds a file's tables to the cache
+if it was written by the same soil code (else nothing: a stale file is never used, the tables
+are computed again). Loaded tables are
+the very arrays a computation would give, so a result is the same, bit for bit, with or without
+them.
+
+``build_fmu.py`` writes ``models/tables/<scenario>.npz`` for every bundled scenario (rebuilt when
+stale) and the FMU bundles them; :func:`railvib.load_scenario` loads the file of its scenario, so
+the FMU, the library and every sweep worker start with the bundled scenarios' tables.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import scipy
+
+from ...base.memo import CACHE
+
+
+def _code_version() -> str:
+    """SHA-256 (16 hex digits) over the numpy and scipy versions and the source files of this
+    package, in name order."""
+    digest = hashlib.sha256(f"numpy {np.__version__} scipy {scipy.__version__}".encode())
+    for source in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(source.name.encode())
+        digest.update(source.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+#: Digest of the soil code: part of every table key and of every table file.
+CODE_VERSION = _code_version()
+
+#: The kinds of soil results a table file holds: what a prediction needs from the soil and is
+#: expensive to compute (the strip's quadrature matrices and per-frequency parts are only steps
+#: towards the strip tables).
+TABLE_KINDS = ("strip_table", "point_load", "fundamental_mode", "dispersion")
+
+
+def save_tables(path: str | Path) -> Path:
+    """Write the soil tables now in railvib's cache to the ``.npz`` file ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        Target file, ending in ``.npz``; written atomically (no partial file on failure).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return CACHE.save(path, kinds=TABLE_KINDS, version=CODE_VERSION)
+
+
+def load_tables(path: str | Path) -> int:
+    """Add the tables of ``path`` (written by :func:`save_tables`) to railvib's cache.
+
+    Parameters
+    ----------
+    path : str or Path
+        An ``.npz`` file written by :func:`save_tables`.
+
+    Returns
+    -------
+    int
+        The number of tables added; 0 if the file was written by other soil code (stale).
+
+    Raises
+    ------
+    ValueError
+        If ``path`` is not a table file.
+    """
+    return CACHE.load(path, version=CODE_VERSION)

@@ -1,0 +1,175 @@
+"""What the command line's subcommands share: number types of argparse, the train speed option,
+checks of output paths before any work (writable, a plot's suffix, matplotlib there), optional
+packages, and writing an output file atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import math
+import os
+from pathlib import Path
+
+from ..base.files import write_text_atomically
+from ..engine.case import check_speed
+from ..engine.options import OPTION
+
+__all__ = [
+    "add_option",
+    "add_speed",
+    "case_options",
+    "OPTIONAL_PACKAGES",
+    "check_plot_path",
+    "check_writable",
+    "finite",
+    "integer",
+    "missing_extra",
+    "require",
+    "train_speed",
+    "write_atomically",
+]
+
+
+_PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
+
+
+def finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+
+
+def train_speed(args: argparse.Namespace, scenario) -> float:
+    """The train speed in m/s, checked by the case layer (:func:`railvib.engine.case.check_speed`:
+    positive and subsonic for the scenario's soil) in the user's unit."""
+    if args.speed is not None:
+        return check_speed(args.speed, scenario.soil)
+    if args.speed_kmh is not None:
+        return check_speed(args.speed_kmh, scenario.soil, name="speed_kmh", unit="km/h") * (
+            1.0 / 3.6
+        )
+    return scenario.speeds[-1] if scenario.speeds else 160 / 3.6
+
+
+def check_plot_path(path: Path) -> None:
+    """Refuse a ``--plot`` path before any work: its suffix, its folder, matplotlib."""
+    if path.suffix.lower() not in _PLOT_SUFFIXES:
+        raise ValueError(
+            f"--plot must end in one of {', '.join(_PLOT_SUFFIXES)}, got {str(path)!r}"
+        )
+    check_writable("--plot", path)
+    require("matplotlib", "--plot")
+
+
+#: Optional packages by import name, with the extra of railvib's that installs them.
+OPTIONAL_PACKAGES = {
+    "matplotlib": "plot",
+    "dask": "sweep",
+    "distributed": "sweep",
+    "xarray": "sweep",
+}
+
+
+def missing_extra(package: str, extra: str, option: str | None = None) -> str:
+    """The one-line message for an optional ``package`` that is not installed."""
+    what = f"{option} needs" if option else "this command needs"
+    return f"{what} {package}, which is not installed: pip install 'railvib[{extra}]'"
+
+
+def require(package: str, option: str) -> None:
+    """Refuse ``option`` (ValueError, exit 2) before any work if ``package`` is missing."""
+
+    try:
+        found = importlib.util.find_spec(package) is not None
+    except (ImportError, ValueError):
+        found = False
+    if not found:
+        raise ValueError(missing_extra(package, OPTIONAL_PACKAGES[package], option))
+
+
+def check_writable(option: str, path: Path) -> None:
+    """Refuse, before any computation, a path whose file could not be written."""
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise ValueError(f"{option} must name a file, got the folder {str(path)!r}")
+    if not folder.is_dir():
+        raise ValueError(f"{option} folder does not exist: {str(folder)!r} (for {str(path)!r})")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"{option} folder is not writable: {str(folder)!r} (for {str(path)!r})")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ValueError(f"{option} file is not writable: {str(path)!r}")
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder, then rename.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        Target file; its folder must exist.
+    text : str
+        The content (UTF-8).
+
+    Raises
+    ------
+    ValueError
+        If the folder does not exist or cannot be written.
+    """
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ValueError(f"--output folder does not exist: {str(path.parent)!r}")
+    try:
+        write_text_atomically(path, text)
+    except OSError as error:
+        raise ValueError(f"cannot write {str(path)!r}: {error.strerror}") from None
+
+
+def add_option(parser, name: str, **overrides) -> None:
+    """Add the command-line option of the case option ``name`` (its declaration,
+    :data:`railvib.engine.options.OPTIONS`: flag, type, choices, default, help with the
+    allowed range and the default); ``overrides`` replace argparse keywords."""
+    option = OPTION[name]
+    value = overrides.get("default", option.default)
+    default = f"; default {value}" if value is not None else ""
+    keywords = {"default": option.default, "help": f"{option.help}, in {option.allowed}{default}"}
+    if option.choices:
+        keywords["choices"] = option.choices
+        keywords["help"] = f"{option.help}{default}"
+    elif option.integer:
+        keywords["type"] = integer
+    elif option.unit or option.low is not None or option.high is not None:
+        keywords["type"] = finite
+    else:
+        keywords["help"] = f"{option.help}{default}"
+    keywords.update(overrides)
+    parser.add_argument(option.option, **keywords)
+
+
+def case_options(args: argparse.Namespace, names) -> dict:
+    """The case options ``names`` as the command line gave them (by their flags' names)."""
+    return {name: getattr(args, OPTION[name].option[2:].replace("-", "_")) for name in names}
+
+
+def add_speed(parser, *, nargs: str | None = None, default: str | None = None) -> None:
+    """Add the train speed as ``--speed-kmh`` or ``--speed`` (m/s), one of them (``default``
+    names what is used without either, for the help text)."""
+    option = OPTION["speed"]
+    plural = ", one or more" if nargs else ""
+    tail = f" (default: {default})" if default else ""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument(
+        "--speed-kmh", type=finite, nargs=nargs, help=f"{option.help}{plural}, km/h{tail}"
+    )
+    group.add_argument("--speed", type=finite, nargs=nargs, help=f"{option.help}, m/s{plural}")
