@@ -116,11 +116,11 @@ class Case:
     stiffness_scatter: float
     distance: tuple[float, ...]
     scalar: bool = False
-    method: str = "expectation"
-    realisations: int = 100
-    seed: object = 1
-    pulse_filter: str = "track"
-    reference_time: float = 2.0
+    method: str = OPTION["method"].default
+    realisations: int = OPTION["realisations"].default
+    seed: object = OPTION["seed"].default
+    pulse_filter: str = OPTION["pulse_filter"].default
+    reference_time: float = OPTION["reference_time"].default
     grid: BandGrid = BandGrid()
     excitation: object = None
 
