@@ -1,8 +1,7 @@
 """``railvib assess``: the verdict table, JSON, CSV, the plot, and bad input (exit 2).
 
 Run in-process through ``railvib.shells.cli.main`` on a cheap case (standard scenario, 10 m, 3
-seeds),
-so the model caches are shared with tests/test_assess_passages.py.
+seeds), so the model caches are shared with tests/test_assess_passages.py.
 """
 
 import csv

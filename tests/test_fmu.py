@@ -4,9 +4,8 @@ The FMU is built in a separate process. The bundle itself (railvib/ and models/ 
 is tested by simulating it in fresh processes whose import path holds neither this source tree
 nor PYTHONPATH; the behaviour tests drive instances in this process through fmpy's low-level
 FMU2Slave (the FMU imports its own railvib privately, even here: a test that replaces the
-engine's ``predict_case`` replaces it in that copy's slave, :func:`fmu_slave`). Outputs are
-compared with
-``railvib.predict`` of the source tree.
+engine's ``predict_case`` replaces it in that copy's slave, :func:`fmu_slave`). Outputs are compared
+with ``railvib.predict`` of the source tree.
 """
 
 from __future__ import annotations

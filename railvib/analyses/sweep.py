@@ -9,15 +9,13 @@ address), so that a sweep that outgrows one machine runs unchanged on many.
 Cases are grouped by distance (the point-load tables of the soil are cached per distance set)
 and the groups split so that every worker gets at least two tasks. A worker process keeps
 railvib's caches (:data:`railvib.physics.soil.transfer_cache`, ``railvib.base.memo``) across its
-tasks:
-the soil's strip-stiffness tables are computed once per worker, later cases cost the warm price.
-Each case is computed exactly as ``railvib.predict(scenario=..., speed=..., distance=...,
+tasks: the soil's strip-stiffness tables are computed once per worker, later cases cost the warm
+price. Each case is computed exactly as ``railvib.predict(scenario=..., speed=..., distance=...,
 stiffness_scatter=...)`` with a scalar distance, so the results equal a direct call.
 
 ``fmu=PATH`` runs the same cases through an FMU (RailVib.fmu) with fmpy on the workers instead
 (:mod:`railvib.analyses.sweep_fmu`): the FMU is extracted once per worker process and every case is
-a
-fresh instance of it, freed after its outputs are read. The FMU's outputs are v_total, v_static,
+a fresh instance of it, freed after its outputs are read. The FMU's outputs are v_total, v_static,
 v_dynamic and F_dynamic; a tool-chain validator compares them with the library's sweep.
 
 A case that fails on a worker (an exception, or a worker process that dies) is reported by

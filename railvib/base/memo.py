@@ -2,13 +2,11 @@
 
 Transfer functions and predictions depend only on their inputs (frozen, hashable parameter
 objects, a :class:`~railvib.engine.case.Case`, numpy arrays), so they are kept in one
-least-recently-
-used store, :data:`CACHE`, under keys made of those inputs:
+least-recently-used store, :data:`CACHE`, under keys made of those inputs:
 
 - the soil's tables (point-load transfers, strip compliances, mode velocities), under the stable
   string keys of :func:`railvib.physics.soil._cache.cache_key` (these can be saved to and loaded
-  from an
-  ``.npz`` file: :meth:`Cache.save`, :meth:`Cache.load`);
+  from an ``.npz`` file: :meth:`Cache.save`, :meth:`Cache.load`);
 - derived track and pulse quantities, through :func:`memoize` (key: the function and its
   arguments, arrays by dtype, shape and bytes);
 - whole predictions and passage signals, through :func:`cached` (key: the case);

@@ -12,8 +12,7 @@ set of distances:
 - the whole train through the exact axle-sequence spectrum |X(f)|² (formula 22).
 
 Band values are rms velocities over the reference time T_ref (2 s, :mod:`railvib.physics.bands`),
-and
-``total`` is the energy sum of ``static`` and ``dynamic`` (the two are uncorrelated).
+and ``total`` is the energy sum of ``static`` and ``dynamic`` (the two are uncorrelated).
 
 Dynamic loads, in the band normalisation of railvib: an irregularity of band amplitude s_b
 makes a stationary axle force of band rms F_b = s_b · sqrt(<|H|²>_b); moving at v_T over the
@@ -191,8 +190,8 @@ def predict(
     realisations : int
         Number of random support realisations for ``"monte-carlo"``, in [1, 100000].
     seed : int or None
-        Seed of the random generator (``numpy.random.default_rng``); the same seed gives the
-        same result.
+        Seed of the random generator (``numpy.random.default_rng``); the same seed gives the same
+        result.
     pulse_filter : {"track", "paper"}
         Axle-pulse filter H_F: the track model's H_sT (formula 16), or the paper's simplified
         1/(1 + (f/f_0)⁴) with f_0 = 13 Hz at 160 km/h (formulas 17–18).

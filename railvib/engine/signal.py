@@ -4,10 +4,9 @@ r"""The passage of a train as a time signal: vertical ground velocity at the rec
 realisation of the ground velocity v(t) at distance x from the track while the whole train
 passes, so that a system simulation (a building, a machine foundation) can be driven by it. Its
 one-third-octave analysis (:func:`railvib.physics.bands.band_values_from_signal`) reproduces the
-band
-spectra of :func:`railvib.predict`; ``tests/test_signal.py`` states the tolerances (the
-quasi-static part to 3 %, the dynamic part of every realisation to 1 % from 1.6 Hz on, the
-seed average of the total within 25 % of predict's expectation in every band, v_rms to 2 %).
+band spectra of :func:`railvib.predict`; ``tests/test_signal.py`` states the tolerances (the
+quasi-static part to 3 %, the dynamic part of every realisation to 1 % from 1.6 Hz on, the seed
+average of the total within 25 % of predict's expectation in every band, v_rms to 2 %).
 
 Synthesis
 ---------
@@ -56,8 +55,7 @@ above the upper edge of the highest band (281.8 Hz) is synthesised.
 Normalisation
 -------------
 As in :mod:`railvib.physics.bands`, V(f) = ∫ v(t) e^{−i2πft} dt. A window of length T = N/f_s
-sampled
-at f_s holds the lines f_n = n/T; with V_n = V(f_n) the samples of the continuous transform,
+sampled at f_s holds the lines f_n = n/T; with V_n = V(f_n) the samples of the continuous transform,
 
     v(t_0 + k/f_s) = (1/T) Σ_n V_n e^{i2πf_n (t_0 + k/f_s)} = f_s · irfft(V_n e^{i2πf_n t_0})_k,
 
@@ -277,9 +275,10 @@ def passage_signal_case(
     ----------
     case : SignalCase or Case
         A :class:`~railvib.engine.case.SignalCase`, or a one-receiver
-        :class:`~railvib.engine.case.Case`
-        (e.g. of :func:`railvib.fmu_case`) to be sampled at ``sampling_rate`` (Hz, checked as by
-        :func:`passage_signal`) over ``duration`` (s, default the passage window).
+        :class:`~railvib.engine.case.Case` (e.g. of :func:`railvib.engine.case.fmu_case`) to be
+        sampled at ``sampling_rate`` (Hz, checked as by :func:`passage_signal`) over
+        ``duration`` (s, default the passage window); its prediction-only options are set to
+        their defaults (a signal is one realisation).
 
     Cached in the one cache (:func:`railvib.clear_caches`) when the seed is an integer.
     """
@@ -558,10 +557,9 @@ def _match_bands(spectrum, f, grid, target, fade, fs):
     The band energies are those the analysis sees: E_b = 2 ∫_band |V|² df of the continuous
     spectrum of the faded signal (its first ``fade.size`` samples times ``fade``), on an
     ``ANALYSIS_PADDING``-times zero-padded grid (:func:`railvib.physics.bands.band_energies`). The
-    gain
-    is constant inside each band with smooth steps at the edges (:func:`_band_gain`); its values
-    are found by fixed-point iteration (a line near an edge also feeds the neighbouring band).
-    Returns the filtered spectrum and the gain per band.
+    gain is constant inside each band with smooth steps at the edges (:func:`_band_gain`); its
+    values are found by fixed-point iteration (a line near an edge also feeds the neighbouring
+    band). Returns the filtered spectrum and the gain per band.
     """
     n_window = fade.size
     n_fft = 2 * (f.size - 1)

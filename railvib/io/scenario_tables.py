@@ -4,10 +4,10 @@
 prediction and a passage signal of ``models/scenarios/<scenario>.toml`` need at the FMU's default
 train speed and at the given receiver distances; ``<scenario>.json`` beside it records the soil
 code's version and a digest of the scenario and settings it was made for.
-:mod:`railvib.analyses.table_builder` writes them (``build_fmu.py`` calls it; again only when
-stale) and bundles them; :func:`railvib.load_scenario` loads the
-file of the scenario it reads (:func:`load_scenario_tables`), so a fresh process (the FMU, a
-sweep worker, a script) starts with the tables instead of computing them. A table file of other
+:mod:`railvib.analyses.table_builder` writes them (``build_fmu.py`` calls it, again only when
+stale, and bundles them); :func:`railvib.load_scenario` loads the file of the scenario it reads
+(:func:`load_scenario_tables`), so a fresh process (the FMU, a sweep worker, a script) starts
+with the tables instead of computing them. A table file of other
 soil code, or a damaged one, is ignored: the tables are then computed as without it.
 """
 

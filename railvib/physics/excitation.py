@@ -2,10 +2,9 @@
 
 By default railvib derives the dynamic axle loads from the irregularity spectra of the paper
 (§5.1, formula 26, :mod:`railvib.physics.irregularity`). This module offers the two other inputs a
-user
-may have, and computes what they mean for the dynamic load of every band; :func:`railvib.predict`
-and :func:`railvib.passage_signal` only pass them through (``unevenness=...``,
-``axle_box_acceleration=...``).
+user may have, and computes what they mean for the dynamic load of every band;
+:func:`railvib.predict` and :func:`railvib.passage_signal` only pass them through
+(``unevenness=...``, ``axle_box_acceleration=...``).
 
 Combined wheel/rail unevenness (``unevenness=``)
 ------------------------------------------------

@@ -2,10 +2,9 @@
 
 All functions take frequencies in Hz, return complex numpy arrays of the same shape (time factor
 exp(+iωt)) and accept as ``soil`` anything :func:`railvib.physics.support.track_support`
-understands: a
-half-space or layered soil (continuous strip stiffness by default, ``support="winkler"`` for its
-fitted Winkler approximation), a :class:`~railvib.physics.support.WinklerSupport`, or a function
-k_S(ω, ξ) in N/m².
+understands: a half-space or layered soil (continuous strip stiffness by default,
+``support="winkler"`` for its fitted Winkler approximation), a
+:class:`~railvib.physics.support.WinklerSupport`, or a function k_S(ω, ξ) in N/m².
 """
 
 from __future__ import annotations

@@ -126,8 +126,7 @@ class _SoilMethods:
         1e-5 (median 1e-9) when all steps are halved and the cut-off doubled, for
         r = 3–50 m, f = 1–250 Hz, D = 2.5 %. Results are cached per soil, distance set and
         frequency set (:data:`railvib.physics.soil.transfer_cache`). A layered soil needs a damping
-        of
-        at least 0.001 in every medium (its mode poles are resolved on the real axis); a
+        of at least 0.001 in every medium (its mode poles are resolved on the real axis); a
         half-space takes any damping, D = 0 included.
 
         Parameters
