@@ -9,11 +9,9 @@ subclass it finds in those locals, by name, from the imported module. Three cons
 entry below deals with:
 
 - The import is cached in ``sys.modules``: a second extraction of RailVib.fmu, or a different
-  build of it, gets the FIRST module, with the first ``__file__``. Here every build (identified
-  by ``resources/railvib_build.json``, written by ``build_fmu.py``) loads its own slave, railvib
-  and pythonfmu privately: they never enter ``sys.modules`` under
-  their own names, so neither the host's railvib nor another build's can stand in for them, and
-  this FMU's code cannot replace the host's. The class is exported under a per-build name.
+  build of it, gets the FIRST module, with the first ``__file__``. Here every build loads its
+  own slave and railvib privately (``railvib_fmu_loader.py``, executed from the instance's
+  ``resources/``, never imported by name); the class is exported under a per-build name.
 - Executing the module source again would define the slave class anew at every instantiate
   (a class and its methods per instance, never freed): here the second execution only looks
   the build's class up; nothing is defined twice.
@@ -37,58 +35,12 @@ def _railvib_fmu_entry(reexecuted: bool, here: str) -> dict:
     the first build's module.
     """
     import ctypes
-    import importlib
     import json
     import os
     import sys
-    import types
 
     # pythonfmu versions whose C wrapper drops one reference to this module's dict per instance
     drops_globals = ("0.7.0",)
-
-    def registry():
-        """The process-wide record of loaded builds, ``sys.modules['_railvib_fmu_builds']``."""
-        found = sys.modules.get("_railvib_fmu_builds")
-        if found is None:
-            found = types.ModuleType("_railvib_fmu_builds", "RailVib.fmu builds loaded here")
-            found.builds = {}
-            sys.modules["_railvib_fmu_builds"] = found
-        return found
-
-    def load_privately(build: dict) -> dict:
-        """Import the build's modules from ``here`` without leaving them in ``sys.modules``.
-
-        Every module whose top-level name is in ``build["modules"]`` (railvib, pythonfmu, the
-        slave and its helpers) is imported from ``here`` while the process's own modules of
-        those names are set aside, then put back. The build's modules are registered under
-        ``_railvib_fmu_<build_id>.<name>``, with ``__package__`` to match, so that a relative
-        import inside a function finds the build's module, not the host's.
-        """
-        tops = set(build["modules"])
-
-        def ours(name: str) -> bool:
-            return name.partition(".")[0] in tops
-
-        saved = {name: sys.modules.pop(name) for name in list(sys.modules) if ours(name)}
-        sys.path.insert(0, here)
-        try:
-            importlib.invalidate_caches()
-            slave = importlib.import_module("railvib_fmu_slave")
-            slave.import_everything()
-            private = {name: sys.modules.pop(name) for name in list(sys.modules) if ours(name)}
-        finally:
-            sys.path.remove(here)
-            for name in [name for name in sys.modules if ours(name)]:
-                del sys.modules[name]
-            sys.modules.update(saved)
-        prefix = f"_railvib_fmu_{build['build_id']}"
-        for name, module in private.items():
-            spec = getattr(module, "__spec__", None)
-            if spec is not None:
-                spec.name = f"{prefix}.{name}"
-                module.__package__ = spec.parent
-            sys.modules[f"{prefix}.{name}"] = module
-        return {"slave": slave, "build": build, "first_resources": here}
 
     info_path = os.path.join(here, "railvib_build.json")
     if not os.path.isfile(info_path):  # the source tree, at build time: plain imports
@@ -101,10 +53,15 @@ def _railvib_fmu_entry(reexecuted: bool, here: str) -> dict:
         ctypes.pythonapi.Py_IncRef(ctypes.py_object(globals()))
     while reexecuted and here in sys.path:  # pythonfmu put it there, once per instance
         sys.path.remove(here)
-    builds = registry().builds
-    if build["build_id"] not in builds:
-        builds[build["build_id"]] = load_privately(build)
-    cls = builds[build["build_id"]]["slave"].exported_class(build, builds)
+    builds = sys.modules.get("_railvib_fmu_builds")
+    if builds is not None and build["build_id"] in builds.builds:
+        cls = builds.builds[build["build_id"]]["slave"].exported_class(build, builds.builds)
+    else:  # a build this process has not met: its own loader, from its own resources/
+        loader: dict = {}
+        path = os.path.join(here, "railvib_fmu_loader.py")
+        with open(path, encoding="utf-8") as file:
+            exec(compile(file.read(), path, "exec"), loader)
+        cls = loader["build_class"](build, here)
     exports = {f"RailVib_{build['build_id']}": cls}
     if not reexecuted:  # a plain import (pythonfmu's builder looks the class up by its name)
         exports["RailVib"] = cls

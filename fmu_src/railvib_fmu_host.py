@@ -35,6 +35,15 @@ and ``fmi2.cpp``) has three habits that the slave works around from the Python s
   nothing to free. It takes (and keeps) a handle to the loaded copy, which pins it, so the
   handler can never point into an unloaded library.
 - **Imports.** See ``railvib_fmu.py``: each build loads its own modules privately.
+
+pythonfmu3 0.3.4's wrapper (RailVib-fmi3.fmu, ``binaries/x86_64-linux/RailVib.so``) shares the
+last three habits: its ``fmi3SetString`` decodes the same way (:func:`guarded_string_setter`
+serves it unchanged), it has the same static ``pyState`` and unload destructor (measured with
+valgrind: the same invalid read and write in ``finalizePythonInterpreter`` at every exit; a C
+host aborted in 20 of 20 runs; :func:`finalise_before_unloading` with ``platform =
+"x86_64-linux"``), and it imports the entry module by name (``railvib_fmu3.py``). It does pass
+an error message to the host whatever ``loggingOn`` says (only messages logged as debug are
+dropped), so :class:`HostLogger` is not needed there.
 """
 
 from __future__ import annotations
@@ -169,17 +178,20 @@ def import_everything(package) -> list[str]:
 _FINALISING: dict[str, ctypes.CDLL] = {}
 
 
-def finalise_before_unloading(resources: str | None, model: str) -> bool:
+def finalise_before_unloading(resources: str | None, model: str, platform: str = "linux64") -> bool:
     """Register the wrapper's ``finalizePythonInterpreter`` with ``atexit`` (once per library).
 
     ``resources`` is the instance's resources folder; the wrapper is
-    ``../binaries/linux64/<model>.so`` beside it, already loaded by the host (it is looked up
-    with ``RTLD_NOLOAD``, never loaded again). Returns True if it is registered (now or
-    before); False where it cannot be (not Linux, the library not found or not loaded).
+    ``../binaries/<platform>/<model>.so`` beside it (``linux64`` in an FMI 2.0 FMU,
+    ``x86_64-linux`` in an FMI 3.0 one: pythonfmu3 0.3.4's wrapper has the same static
+    ``pyState`` and unload destructor, and the same defect at exit), already loaded by the host
+    (it is looked up with ``RTLD_NOLOAD``, never loaded again). Returns True if it is
+    registered (now or before); False where it cannot be (not Linux, the library not found or
+    not loaded).
     """
     if not resources or not sys.platform.startswith("linux"):
         return False
-    library = Path(resources).parent / "binaries" / "linux64" / f"{model}.so"
+    library = Path(resources).parent / "binaries" / platform / f"{model}.so"
     try:
         key = str(library.resolve(strict=True))
     except OSError:

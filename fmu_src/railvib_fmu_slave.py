@@ -1,65 +1,21 @@
-"""RailVib: the railvib prediction as an FMI 2.0 co-simulation slave (pythonfmu 0.7).
+"""RailVib as an FMI 2.0 co-simulation slave (pythonfmu 0.7): the adaptor of the shared model.
 
-A thin shell over :func:`railvib.predict` and :func:`railvib.engine.signal.passage_signal`: the
-parameters are the arguments of one prediction (train speed, stiffness scatter, receiver
-distance, scenario, vehicle overrides, Monte-Carlo settings), the outputs its one-third-octave
-band spectra and the ground velocity and acceleration of one passage in simulation time
-(``v_ground``, ``a_ground``).
+The model side (parameters, refusal of bad values, outputs, the lazy passage signal, FMU state)
+is ``railvib_fmu_model.RailVibModel``, shared with the FMI 3.0 slave (``railvib_fmu3_slave.py``);
+this module registers its variables in FMI 2.0's form and passes pythonfmu's calls on:
 
-When things are computed:
-
-- the band spectra, when initialisation ends and at the first step after a parameter changed;
-- the passage's signal (4096 Hz, one support realisation seeded by ``seed``) only when a host
-  first reads ``v_ground`` or ``a_ground`` (``fmi2GetReal``) for the current parameters: a host
-  that reads only the bands never pays for it. ``v_ground(t) = v(start + t - passage_start)``
-  at the time t of the last communication point (with passage_start as it was then), linear
-  between samples, zero outside the passage window, so the value at a time does not depend on
-  the steps that led there.
-  ``passage_start`` is tunable and needs no recomputation; ``realisations`` does not change
-  the signal.
-
-Models and code: the instance reads the scenarios of ITS OWN ``resources/models`` (or of
-``$RAILVIB_MODELS`` if the host sets it) when it is created, and uses the railvib bundled in
-its build, loaded privately by ``railvib_fmu.py``: never a railvib the host imported, nor
-another build's.
-
-Caching: the instance keeps only the outputs of its last prediction and signal; predictions,
-signals and every table under them are kept by railvib's one cache (per process and build,
-bounded in bytes, :func:`railvib.clear_caches`), so a value seen before costs nothing.
-
-FMU state (``fmi2GetFMUstate``/``fmi2SetFMUstate``/serialisation): the parameter values,
-refusals, the time of the last communication point and the outputs; in memory also the signal
-itself. A serialised state holds the parameters, from which the signal is made again (same
-seed, same signal) when it is read.
-
-Bad input never stops the host. pythonfmu turns every Python exception into ``fmi2Fatal``,
-which libcosim answers by aborting the whole process, so nothing here raises to pythonfmu:
-
-- a setter refuses a value that is out of range, not finite, of the wrong type, not UTF-8, an
-  unknown scenario, or a new value of a fixed parameter after initialisation: the value is not
-  taken (the parameter keeps its last accepted value) and a message naming the variable, the
-  value and the range is logged with status ``fmi2Error``, whatever ``loggingOn`` says (see
-  ``railvib_fmu_host.py``). The setter itself returns ``fmi2OK``: pythonfmu 0.7 cannot return
-  ``fmi2Error`` without ``fmi2Fatal``;
-- while a refusal is pending nothing is computed, and every ``fmi2DoStep`` logs the message
-  again and returns ``fmi2Discard`` (fmpy's ``simulate_fmu`` then stops early, without an
-  exception); the same while railvib refuses the combination of accepted values;
-- an accepted value of the refused parameter (for a fixed one after initialisation: its current
-  value) clears its refusal, and stepping resumes.
-
-Outputs are never NaN: a prediction that is not finite everywhere is refused like an error; the
-outputs keep their last valid values, and are 0 before the first successful prediction.
+- every band output is 25 scalars ``name[1]`` ... ``name[25]`` (FMI 2 has no arrays), and so is
+  the array parameter ``axle_box_acceleration``; each has its own getter (and setter);
+- pythonfmu 0.7 turns every Python exception into ``fmi2Fatal`` and cannot return ``fmi2Error``
+  from a setter: a refused value is logged with status ``fmi2Error`` (straight to the host's
+  logger while debug logging is off, see ``railvib_fmu_host.py``) and the setter returns
+  ``fmi2OK``; the next ``fmi2DoStep`` returns ``fmi2Discard``;
+- a String that is not valid UTF-8 (which the wrapper cannot decode) is refused like any other
+  bad value (``railvib_fmu_host.guarded_string_setter``).
 """
 
 from __future__ import annotations
 
-import json
-import os
-import sys
-import time
-from pathlib import Path
-
-import numpy as np
 from pythonfmu import (
     DefaultExperiment,
     Fmi2Causality,
@@ -71,156 +27,30 @@ from pythonfmu import (
 )
 from pythonfmu.enums import Fmi2Status
 from railvib_fmu_host import HostLogger, finalise_before_unloading, guarded_string_setter
-from railvib_fmu_host import import_everything as _import_package
+from railvib_fmu_model import RailVibModel, build_mismatch, import_everything
 from railvib_fmu_spec import (
-    AXLE_BOX,
-    CASE_NUMBERS,
     MODEL_NAME,
-    N_BANDS,
     OUTPUTS,
-    PARAMETER,
     PARAMETERS,
-    PREDICTION_PARAMETERS,
-    SIGNAL_PARAMETERS,
-    SIGNAL_SAMPLING_RATE,
-    STRING_LIMIT,
     decorate,
     output_description,
+    parameter_description,
 )
 
 import railvib
-from railvib.analyses.assess import kb_f, vdb_max
-from railvib.engine.case import check_fmu_argument, check_scenario_name, fmu_case
-from railvib.engine.excitation import roughness_spectrum
-from railvib.engine.predict import predict_case
-from railvib.engine.signal import passage_signal_case
-from railvib.io.models import ENVIRONMENT_VARIABLE, list_models, load_scenario, using_models
-from railvib.physics.bands import band_centres
+
+__all__ = ["RailVib", "exported_class", "import_everything"]
 
 _TYPES = {"Real": Real, "Integer": Integer, "String": String}
 
-#: Version of the serialised FMU state (``_fmu_state_to_bytes``).
-STATE_FORMAT = 1
-
-
-def import_everything() -> list[str]:
-    """Import every railvib module now (see ``railvib_fmu_host.import_everything``)."""
-    return _import_package(railvib)
-
 
 def exported_class(build: dict, builds: dict) -> type:
-    """The slave class for ``build``, or a class that refuses to instantiate, with the reason.
-
-    A build is refused when this interpreter is older than the one it was built with, when its
-    numpy major version differs from the running numpy's, or when another build loaded in this
-    process came with a different pythonfmu wrapper (two wrappers in one process share the
-    interpreter's state).
-    """
+    """The slave class for ``build``, or a class that refuses to instantiate, with the reason
+    (``railvib_fmu_model.build_mismatch``)."""
     reason = build_mismatch(build, [entry["build"] for entry in builds.values()])
     if reason is None:
         return RailVib
     return type("RailVibRefused", (_Refused,), {"reason": reason})
-
-
-def build_mismatch(build: dict, loaded: list[dict]) -> str | None:
-    """Why ``build`` cannot run in this process, or None; the message names both sides."""
-    running = f"{sys.version_info.major}.{sys.version_info.minor}"
-    built = build.get("python", running)
-    if tuple(map(int, built.split("."))) > sys.version_info[:2]:
-        return (
-            f"RailVib.fmu build {build['build_id']} was built with Python {built} and needs "
-            f"Python >= {built}; this host runs Python {running} ({sys.executable})"
-        )
-    numpy_built = str(build.get("numpy", np.__version__))
-    if numpy_built.partition(".")[0] != np.__version__.partition(".")[0]:
-        return (
-            f"RailVib.fmu build {build['build_id']} was built with numpy {numpy_built}; this "
-            f"host's numpy is {np.__version__} (another major version)"
-        )
-    for other in loaded:
-        if other.get("pythonfmu") != build.get("pythonfmu"):
-            return (
-                f"RailVib.fmu build {build['build_id']} (pythonfmu {build.get('pythonfmu')}) "
-                f"cannot share this process with build {other['build_id']} (pythonfmu "
-                f"{other.get('pythonfmu')}), already loaded here: their FMI wrappers differ"
-            )
-    return None
-
-
-def models_folder(resources: str | None) -> Path | None:
-    """``$RAILVIB_MODELS`` if set, else ``<resources>/models`` (None outside an FMU)."""
-    configured = os.environ.get(ENVIRONMENT_VARIABLE, "")
-    if configured:
-        return Path(configured).expanduser()
-    if resources:
-        return Path(resources) / "models"
-    return None
-
-
-def load_scenarios(folder: Path | None) -> dict:
-    """Every scenario in ``folder`` (read now), as ``{name: Scenario or error text}``."""
-    with using_models(folder):
-        scenarios: dict[str, object] = {}
-        for name in sorted(list_models()["scenarios"]):
-            try:
-                scenarios[name] = load_scenario(name)
-            except (ValueError, OSError) as error:
-                scenarios[name] = str(error)
-        return scenarios
-
-
-#: Outputs that follow the passage's signal (made when first read).
-_PASSAGE_OUTPUTS = ("v_ground", "a_ground", "KB_F", "KB_Fmax", "VdB_max")
-#: KB_F is evaluated this long past the passage window, s (8 tau: it decays to 2 % of its value)
-KB_TAIL = 1.0
-
-
-class _Passage:
-    """The signal behind v_ground with its assessment values (railvib.analyses.assess).
-
-    ``KB_F`` at seconds ``tau`` into the passage window: the running KB_F of the signal,
-    evaluated over the window and :data:`KB_TAIL` of silence after it, linear between samples,
-    0 outside; ``KB_Fmax`` and ``VdB_max`` are the maxima over that record.
-    """
-
-    def __init__(self, signal):
-        self.signal = signal
-        rate = signal.sampling_rate
-        record = np.concatenate([signal.velocity, np.zeros(int(round(KB_TAIL * rate)))])
-        self.kb = kb_f(record, rate)
-        self.kb.setflags(write=False)
-        self.kb_max = float(np.max(self.kb))
-        self.vdb_max = float(vdb_max(record, rate))
-        for name, value in (("KB_Fmax", self.kb_max), ("VdB_max", self.vdb_max)):
-            if not np.isfinite(value):
-                raise ValueError(f"{name} of the ground-velocity signal is not finite")
-
-    def value(self, name: str, tau: float) -> float:
-        if name == "KB_Fmax":
-            return self.kb_max
-        if name == "VdB_max":
-            return self.vdb_max
-        signal = self.signal
-        if name == "KB_F":
-            position = tau * signal.sampling_rate
-            if not 0.0 <= position <= self.kb.size - 1:
-                return 0.0
-            k = min(int(position), self.kb.size - 2)
-            w = position - k
-            return float((1.0 - w) * self.kb[k] + w * self.kb[k + 1])
-        v, a = signal.at(signal.start + tau)
-        return float(v if name == "v_ground" else a)
-
-
-def _check_string(name: str, value: object) -> None:
-    """Refuse what is not FMI text of 1 to :data:`STRING_LIMIT` characters (ValueError)."""
-    if not isinstance(value, str) or not value:
-        raise ValueError(f"{name} = {value!r} refused: must be a non-empty string")
-    if len(value) > STRING_LIMIT:
-        raise ValueError(
-            f"{name} = {value[:40]!r}... ({len(value)} characters) refused: at most "
-            f"{STRING_LIMIT} characters"
-        )
 
 
 class _Logging:
@@ -257,7 +87,7 @@ class _Refused(_Logging, Fmi2Slave):
         return False
 
 
-class RailVib(_Logging, Fmi2Slave):
+class RailVib(_Logging, RailVibModel, Fmi2Slave):
     author = "railvib"
     description = (
         "Train-induced ground vibration (Auersch 2022) in one-third-octave bands 1-250 Hz: "
@@ -266,49 +96,38 @@ class RailVib(_Logging, Fmi2Slave):
     )
     license = "MIT"
     version = railvib.__version__
+    fmi = "fmi2"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._attach_logger(kwargs)
-        finalise_before_unloading(self.resources, MODEL_NAME)
+        finalise_before_unloading(self.resources, MODEL_NAME, "linux64")
         self.modelName = MODEL_NAME
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=0.1)
-        self.set_string = guarded_string_setter(self._set_strings, self._refuse_undecodable)
-        self._models = models_folder(self.resources)
-        self._scenarios = load_scenarios(self._models)
-        self._roughness = {"paper": "paper"}  # unevenness value -> what predict takes
-
-        self._values = {parameter.name: parameter.start for parameter in PARAMETERS}
-        self._refused: dict[str, str] = {}
-        self._initialised = False
-        self._time = 0.0  # the last communication point, s
-        self._tau = 0.0  # seconds into the passage window then (passage_start of that point)
-        self._computed_key: tuple | None = None
-        self._case_of: tuple | None = None  # (key, the case of those values)
-        self._failure: tuple[tuple, str] | None = None
-        self._signal = None
-        self._signal_key: tuple | None = None
-        self._centres = np.asarray(band_centres(), dtype=float)
-        zeros = np.zeros(N_BANDS)
-        self._out = {"total": zeros, "dynamic": zeros, "static": zeros, "load": zeros, "rms": 0.0}
+        self.set_string = guarded_string_setter(self._set_strings, self._refuse_undecodable_vr)
+        self._init_model()
         self._register_parameters()
         self._register_outputs()
 
     def _register_parameters(self) -> None:
         for parameter in PARAMETERS:
-            variable = _TYPES[parameter.kind](
-                parameter.name,
-                causality=Fmi2Causality.parameter,
-                variability=Fmi2Variability.tunable if parameter.tunable else Fmi2Variability.fixed,
-                description=parameter.description,
-                getter=lambda name=parameter.name: self._values[name],
-                setter=lambda value, name=parameter.name: self._set(name, value),
-            )
-            self.register_variable(variable)
+            variability = Fmi2Variability.tunable if parameter.tunable else Fmi2Variability.fixed
+            names = parameter.names()
+            for element, name in enumerate(names):
+                index = element if len(names) > 1 else None
+                variable = _TYPES[parameter.kind](
+                    name,
+                    causality=Fmi2Causality.parameter,
+                    variability=variability,
+                    description=parameter_description(
+                        parameter, element + 1 if index is not None else None
+                    ),
+                    getter=lambda n=parameter.name, i=index: self._value(n, i),
+                    setter=lambda value, n=parameter.name, i=index: self._set(n, value, i),
+                )
+                self.register_variable(variable)
 
     def _register_outputs(self) -> None:
-        keys = {"v_total": "total", "v_dynamic": "dynamic", "v_static": "static"}
-        keys["F_dynamic"] = "load"
         for output in OUTPUTS:
             if output.constant:
                 variability = Fmi2Variability.constant
@@ -317,14 +136,10 @@ class RailVib(_Logging, Fmi2Slave):
             else:
                 variability = Fmi2Variability.discrete
             for band, name in enumerate(output.names()):
-                if output.name == "f_centre":
-                    getter = lambda j=band: self._centres[j]  # noqa: E731
-                elif output.name in _PASSAGE_OUTPUTS:  # v_ground, a_ground, KB_F, ...
-                    getter = lambda name=output.name: self._passage_output(name)  # noqa: E731
-                elif output.banded:
-                    getter = lambda key=keys[output.name], j=band: self._out[key][j]  # noqa: E731
+                if output.banded:
+                    getter = lambda n=output.name, j=band: float(self._output(n)[j])  # noqa: E731
                 else:
-                    getter = lambda: self._out["rms"]  # noqa: E731
+                    getter = lambda n=output.name: self._output(n)  # noqa: E731
                 self.register_variable(
                     Real(
                         name,
@@ -336,7 +151,7 @@ class RailVib(_Logging, Fmi2Slave):
                 )
 
     # ------------------------------------------------------------------------------------------
-    # FMI
+    # FMI 2.0 (pythonfmu's calls)
     # ------------------------------------------------------------------------------------------
 
     def to_xml(self, model_options=None):
@@ -344,132 +159,16 @@ class RailVib(_Logging, Fmi2Slave):
         return decorate(root)
 
     def setup_experiment(self, start_time, stop_time, tolerance):
-        self._time = float(start_time)
+        self._start(start_time)
 
     def exit_initialization_mode(self):
-        self._initialised = True
-        self._tau = self._time - self._values["passage_start"]
-        if not self._refused:  # else nothing is computed: the first step discards
-            self._update()
+        self._exit_initialisation()
 
     def do_step(self, current_time, step_size):
-        if self._refused:
-            for message in self._refused.values():
-                self._error(f"step refused at t = {current_time:g} s: {message}")
-            return False
-        if not self._update():
-            return False
-        self._time = current_time + step_size
-        self._tau = self._time - self._values["passage_start"]
-        return True
+        return self._step(current_time, step_size)
 
     def terminate(self):
-        self._signal, self._signal_key = None, None  # made again if read after terminating
-
-    # ------------------------------------------------------------------------------------------
-    # FMU state
-    # ------------------------------------------------------------------------------------------
-
-    def _get_fmu_state(self) -> dict:
-        return {
-            "format": STATE_FORMAT,
-            "model": MODEL_NAME,
-            "version": railvib.__version__,
-            "values": dict(self._values),
-            "refused": dict(self._refused),
-            "initialised": self._initialised,
-            "time": self._time,
-            "tau": self._tau,
-            "computed_key": self._computed_key,
-            "failure": self._failure,
-            "out": self._out,
-            "signal": (self._signal_key, self._signal),
-        }
-
-    def _set_fmu_state(self, state) -> None:
-        if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
-            self._error("fmi2SetFMUstate: not a RailVib FMU state of this version; ignored")
-            return
-        self._values = dict(state["values"])
-        self._refused = dict(state["refused"])
-        self._initialised = bool(state["initialised"])
-        self._time = float(state["time"])
-        self._tau = float(state["tau"])
-        key = state["computed_key"]
-        self._computed_key = tuple(key) if key is not None else None
-        failure = state["failure"]
-        self._failure = (tuple(failure[0]), failure[1]) if failure is not None else None
-        self._out = state["out"]
-        self._signal_key, self._signal = state["signal"]
-
-    @staticmethod
-    def _fmu_state_to_bytes(state: dict) -> bytes:
-        plain = dict(state)
-        out = state["out"]
-        plain["out"] = {k: v if k == "rms" else np.asarray(v).tolist() for k, v in out.items()}
-        plain["signal"] = None  # made again from the parameters when it is read
-        return json.dumps(plain, allow_nan=False).encode("utf-8")
-
-    @staticmethod
-    def _fmu_state_from_bytes(data: bytes) -> dict:
-        try:
-            state = json.loads(bytes(data).decode("utf-8"))
-        except (UnicodeDecodeError, ValueError):
-            return {"format": None}
-        if not isinstance(state, dict) or state.get("model") != MODEL_NAME:
-            return {"format": None}
-        out = state.get("out", {})
-        for name, value in out.items():
-            if name != "rms":
-                out[name] = np.asarray(value, dtype=float)
-                out[name].setflags(write=False)
-        state["signal"] = (None, None)
-        return state
-
-    # ------------------------------------------------------------------------------------------
-    # Parameters
-    # ------------------------------------------------------------------------------------------
-
-    def _set(self, name: str, value: object) -> None:
-        parameter = PARAMETER[name]
-        try:
-            if self._initialised and not parameter.tunable and value != self._values[name]:
-                raise ValueError(
-                    f"{name} = {parameter.format(value)} refused: {name} is a fixed parameter, "
-                    "it can only be set before initialisation ends"
-                )
-            accepted = self._checked(parameter, value)
-        except ValueError as error:
-            self._refuse(name, str(error))
-            return
-        self._refused.pop(name, None)
-        self._values[name] = accepted
-
-    def _checked(self, parameter, value: object) -> object:
-        """``value`` of ``parameter`` as accepted; ValueError naming it, the value and the range.
-
-        Numbers are checked by the case layer (``railvib.engine.case.check_fmu_argument``, the check
-        of :func:`railvib.fmu_case`) under the variable's name; a String must be FMI text of at
-        most :data:`STRING_LIMIT` characters, then a scenario name of this FMU or a spectrum.
-        """
-        if parameter.kind != "String":
-            return check_fmu_argument(parameter.argument, value, name=parameter.name)
-        _check_string(parameter.name, value)
-        if parameter.name == "scenario":
-            check_scenario_name(value, self._scenarios)
-            self._scenario(value)
-        elif parameter.name == "unevenness":
-            self._read_unevenness(value)
-        return value
-
-    def _refuse(self, name: str, reason: str) -> None:
-        parameter = PARAMETER[name]
-        message = (
-            f"{reason}; {name} keeps {parameter.format(self._values[name])}"
-            " (fmi2DoStep returns fmi2Discard until a valid value is set)"
-        )
-        self._refused[name] = message
-        self._error(message)
+        self._terminate()
 
     def _set_strings(self, vrs, values) -> None:
         for vr, value in zip(vrs, values, strict=True):
@@ -479,154 +178,9 @@ class RailVib(_Logging, Fmi2Slave):
             else:
                 variable.setter(value)
 
-    def _refuse_undecodable(self, vr: int) -> None:
+    def _refuse_undecodable_vr(self, vr: int) -> None:
         variable = self.vars.get(vr)
         if isinstance(variable, String):
-            self._refuse(
-                variable.name,
-                f"{variable.name} refused: the value is not valid UTF-8 text "
-                f"(at most {STRING_LIMIT} characters of a scenario name)",
-            )
+            self._refuse_undecodable(variable.name)
         else:
             self._error(f"fmi2SetString on value reference {vr}, not a String; ignored")
-
-    def _scenario(self, name: str):
-        """The scenario ``name`` read when the instance was made; ValueError if unknown."""
-        scenario = self._scenarios[check_scenario_name(name, self._scenarios)]
-        if isinstance(scenario, str):  # the file is there but broken
-            raise ValueError(f"scenario = {name!r} refused: {scenario}")
-        return scenario
-
-    def _read_unevenness(self, value: str) -> None:
-        """Read the spectrum ``value`` names now (the files may not outlive the instance)."""
-        if value in self._roughness:
-            return
-        try:
-            with using_models(self._models):
-                spectrum = roughness_spectrum(value)
-        except (ValueError, OSError) as error:
-            raise ValueError(f"unevenness = {value!r} refused: {error}") from None
-        self._roughness[value] = spectrum
-
-    def _key(self) -> tuple:
-        return tuple(self._values[name] for name in PREDICTION_PARAMETERS)
-
-    # ------------------------------------------------------------------------------------------
-    # Prediction and signal
-    # ------------------------------------------------------------------------------------------
-
-    def _update(self) -> bool:
-        """Make the outputs those of the current parameters; False (and a log) if impossible."""
-        key = self._key()
-        if key == self._computed_key:
-            return True
-        if self._failure is not None and self._failure[0] == key:
-            self._error(self._failure[1])
-            return False
-        try:
-            outputs = self._timed("the prediction", self._predict)
-        except Exception as error:  # railvib refuses the combination, or fails
-            message = (
-                f"railvib.predict refused the parameters ({self._describe()}): "
-                f"{type(error).__name__}: {error}; the outputs keep their last valid values "
-                "(fmi2DoStep returns fmi2Discard until a parameter changes)"
-            )
-            self._failure = (key, message)
-            self._error(message)
-            return False
-        self._out = outputs
-        self._computed_key = key
-        self._failure = None
-        return True
-
-    def _passage_output(self, name: str) -> float:
-        """An output of the passage's signal (see :class:`_Passage`); 0 if there is none."""
-        passage = self._current_signal()
-        if passage is None:
-            return 0.0
-        return passage.value(name, self._tau)
-
-    def _current_signal(self):
-        """The signal of the current parameters, made when first needed (None if impossible)."""
-        if self._computed_key is None or self._computed_key != self._key():
-            return None  # no valid prediction for these values: the outputs hold
-        key = tuple(self._values[name] for name in SIGNAL_PARAMETERS)
-        if key == self._signal_key:
-            return self._signal
-        try:
-            signal = _Passage(self._timed("the ground-velocity signal", self._synthesise))
-        except Exception as error:
-            message = (
-                f"railvib.passage_signal refused the parameters ({self._describe()}): "
-                f"{type(error).__name__}: {error}; v_ground and a_ground read 0 "
-                "(the next fmi2DoStep returns fmi2Discard)"
-            )
-            self._failure = (self._key(), message)
-            self._computed_key = None
-            self._error(message)
-            return None
-        self._signal, self._signal_key = signal, key
-        return signal
-
-    def _timed(self, what: str, compute):
-        """``compute()``, logged: computed (and in how long), or from railvib's one cache."""
-        misses = railvib.cache_info()["misses"]
-        started = time.perf_counter()
-        result = compute()
-        elapsed = time.perf_counter() - started
-        if railvib.cache_info()["misses"] > misses:
-            self._log(f"computed {what} for {self._describe()} in {elapsed:.3f} s")
-        else:
-            self._log(f"took {what} for {self._describe()} from railvib's cache")
-        return result
-
-    def _case(self):
-        """The case of the current parameter values, made by the case layer
-        (:func:`railvib.engine.case.fmu_case`) once per change of them (the prediction and the
-        signal of the same values share it)."""
-        key = self._key()
-        if self._case_of is not None and self._case_of[0] == key:
-            return self._case_of[1]
-        values = self._values
-        case = fmu_case(
-            scenario=self._scenario(values["scenario"]),
-            **{parameter.argument: values[parameter.name] for parameter in CASE_NUMBERS},
-            unevenness=self._roughness[values["unevenness"]],
-            axle_box_acceleration=self._axle_box(),
-        )
-        self._case_of = (key, case)
-        return case
-
-    def _axle_box(self):
-        """The axle-box accelerations (m/s2) per band, or None where all are 0 (not used)."""
-        values = np.array([self._values[name] for name in AXLE_BOX], dtype=float)
-        return values if np.any(values > 0.0) else None
-
-    def _synthesise(self):
-        """The ground-velocity signal of the current parameters (railvib.engine.signal)."""
-        signal = passage_signal_case(self._case(), sampling_rate=SIGNAL_SAMPLING_RATE)
-        if not (np.all(np.isfinite(signal.velocity)) and np.all(np.isfinite(signal.acceleration))):
-            raise ValueError("the ground-velocity signal is not finite")
-        return signal
-
-    def _predict(self) -> dict:
-        prediction = predict_case(self._case())
-        outputs = {
-            "total": np.array(prediction.total, dtype=float).reshape(N_BANDS),
-            "dynamic": np.array(prediction.dynamic, dtype=float).reshape(N_BANDS),
-            "static": np.array(prediction.static, dtype=float).reshape(N_BANDS),
-            "load": np.array(prediction.dynamic_load, dtype=float).reshape(N_BANDS),
-        }
-        outputs["rms"] = float(np.sqrt(np.sum(outputs["total"] ** 2)))
-        for name, value in outputs.items():
-            if not np.all(np.isfinite(value)):
-                raise ValueError(f"the prediction is not finite ({name})")
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-        return outputs
-
-    def _describe(self) -> str:
-        return ", ".join(
-            f"{parameter.name} = {parameter.format(self._values[parameter.name])}"
-            for parameter in PARAMETERS
-        )

@@ -57,13 +57,16 @@ DISPLAY_UNITS: dict[str, tuple[tuple[str, float], ...]] = {
 
 @dataclass(frozen=True)
 class Parameter:
-    """One parameter of the FMU.
+    """One parameter of the FMU, declared once for both FMI versions.
 
-    ``kind`` is the FMI type (``Real``, ``Integer`` or ``String``); ``argument`` the case
-    option the parameter maps to (``railvib.engine.options.OPTIONS``: its SI unit is the
-    parameter's unit unless one is given; its FMU range, ``FMU_LIMITS``, the parameter's
-    min/max; String parameters have no range). ``tunable`` parameters may change between steps; the
-    others only before initialisation.
+    ``kind`` is the FMI 2 type (``Real``, ``Integer`` or ``String``; FMI 3: Float64, Int32,
+    String); ``argument`` the case option the parameter maps to
+    (``railvib.engine.options.OPTIONS``: its SI unit is the parameter's unit unless one is
+    given; its FMU range, ``FMU_LIMITS``, the parameter's min/max; String parameters have no
+    range). ``tunable`` parameters may change between steps; the others only before
+    initialisation. ``size`` > 1 makes an array parameter (one band per element): an FMI 3
+    array variable, FMI 2 scalars ``name[1..size]`` (:meth:`names`); its value is a tuple, its
+    ``start`` that of every element.
     """
 
     name: str
@@ -74,6 +77,18 @@ class Parameter:
     unit: str | None = None
     tunable: bool = False
     display_unit: str | None = None
+    size: int = 1
+
+    @property
+    def start_value(self) -> object:
+        """The start value as the model holds it (a tuple for an array parameter)."""
+        return self.start if self.size == 1 else (self.start,) * self.size
+
+    def names(self) -> list[str]:
+        """The FMI 2 variable names: ``[name]``, or ``name[1] ... name[size]``."""
+        if self.size == 1:
+            return [self.name]
+        return [f"{self.name}[{i}]" for i in range(1, self.size + 1)]
 
     def __post_init__(self) -> None:
         option = OPTION.get(self.argument)
@@ -90,6 +105,10 @@ class Parameter:
         unit = f" {self.unit}" if self.unit and self.unit != "1" else ""
         if self.kind == "String":
             return repr(value)
+        if isinstance(value, tuple | list):  # an array parameter
+            if len(set(value)) == 1:
+                return f"{self.format(value[0])} in every element"
+            return "[" + ", ".join(f"{v:.6g}" for v in value) + f"]{unit}"
         if self.kind == "Real" and isinstance(value, float):
             return f"{value:.6g}{unit}"
         return f"{value!r}{unit}"
@@ -186,17 +205,15 @@ PARAMETERS += (
         "level in dB re 1 um)",
         argument="unevenness",
     ),
-    *(
-        Parameter(
-            f"axle_box_acceleration[{i}]",
-            "Real",
-            0.0,
-            f"Measured axle-box acceleration, rms in one-third-octave band {i} (centre "
-            "f_centre[i]); all 0 = not used, else the dynamic load of each band is m_W a and "
-            "unevenness must be 'paper'",
-            argument="axle_box_acceleration",
-        )
-        for i in range(1, N_BANDS + 1)
+    Parameter(
+        "axle_box_acceleration",
+        "Real",
+        0.0,
+        "Measured axle-box acceleration, rms in each one-third-octave band (element i: band i, "
+        "centre f_centre[i]); all 0 = not used, else the dynamic load of each band is m_W a and "
+        "unevenness must be 'paper'",
+        argument="axle_box_acceleration",
+        size=N_BANDS,
     ),
 )
 
@@ -208,8 +225,6 @@ CASE_NUMBERS = tuple(
     if parameter.kind != "String"
     and parameter.argument not in ("passage_start", "axle_box_acceleration")
 )
-#: The axle-box acceleration parameters, band by band.
-AXLE_BOX = tuple(f"axle_box_acceleration[{i}]" for i in range(1, N_BANDS + 1))
 
 #: The parameters of the band prediction (all but passage_start), and of the ground signal
 #: (also not the Monte-Carlo realisations: the signal is one realisation of the support).
@@ -302,10 +317,20 @@ OUTPUTS: tuple[Output, ...] = (
 
 
 def output_description(output: Output, band: int | None) -> str:
-    """The description of ``output`` (of band ``band``, 1-based, for banded outputs)."""
-    if band is None:
+    """The description of ``output``: of band ``band`` (1-based) of a banded output, or with
+    ``band`` None, of the whole output (the FMI 3 array: element i is band i)."""
+    if not output.banded:
         return output.description
+    if band is None:
+        return output.description.format(i="i") + f" (element i = band i, i = 1 ... {N_BANDS})"
     return output.description.format(i=band)
+
+
+def parameter_description(parameter: Parameter, element: int | None = None) -> str:
+    """The description of ``parameter``, or of its element ``element`` (1-based, FMI 2)."""
+    if element is None:
+        return parameter.description
+    return f"{parameter.description} (this variable: element {element}, band {element})"
 
 
 # ----------------------------------------------------------------------------------------------
@@ -342,12 +367,13 @@ def type_attributes() -> dict[str, dict[str, str]]:
             text = _number if parameter.kind == "Real" else str
             extra["min"] = text(limits.low)
             extra["max"] = text(limits.high)
-        attributes[parameter.name] = extra
+        for name in [parameter.name, *parameter.names()]:
+            attributes[name] = extra
     for output in OUTPUTS:
-        for name in output.names():
-            extra = {"unit": output.unit}
-            if output.unit != "Hz" and not output.signed:
-                extra["min"] = "0"
+        extra = {"unit": output.unit}
+        if output.unit != "Hz" and not output.signed:
+            extra["min"] = "0"
+        for name in [output.name, *output.names()]:
             attributes[name] = extra
     return attributes
 
@@ -390,7 +416,7 @@ def variable_table() -> list[tuple[str, str, str, str, str, str]]:
     for parameter in PARAMETERS:
         rows.append(
             (
-                parameter.name,
+                f"{parameter.name}[1..{parameter.size}]" if parameter.size > 1 else parameter.name,
                 "parameter",
                 "tunable" if parameter.tunable else "fixed",
                 parameter.unit or "",
@@ -411,7 +437,27 @@ def variable_table() -> list[tuple[str, str, str, str, str, str]]:
                 variability,
                 output.unit,
                 "",
-                output_description(output, None).replace("{i}", "i"),
+                output_description(output, None),
             )
         )
     return rows
+
+
+def decorate_fmi3(root: Element) -> Element:
+    """Add units, ranges and ``<UnitDefinitions>`` to pythonfmu3's FMI 3.0 XML.
+
+    ``root`` is the ``<fmiModelDescription>`` of ``Fmi3Slave.to_xml``; it is changed in place
+    and returned. FMI 3.0 puts ``unit``, ``displayUnit``, ``min`` and ``max`` on the variable
+    element itself (FMI 2.0 on its type element); ``<UnitDefinitions>`` follows
+    ``<CoSimulation>`` (pythonfmu3's units cannot hold display units, so this table writes
+    them). The structural parameter ``n_bands`` gets ``min = max =`` :data:`N_BANDS`.
+    """
+    children = list(root)
+    cosimulation = root.find("CoSimulation")
+    root.insert(children.index(cosimulation) + 1, unit_definitions())
+    extra = type_attributes()
+    extra["n_bands"] = {"min": str(N_BANDS), "max": str(N_BANDS)}
+    for variable in root.find("ModelVariables"):
+        for key, value in extra.get(variable.get("name"), {}).items():
+            variable.set(key, value)
+    return root

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import subprocess
 import sys
@@ -41,6 +42,29 @@ DEFAULTS = {
     "realisations": 0,
     "seed": 1,
 }
+
+#: Bad parameter values, for FMI 2.0 and FMI 3.0: name, value, fragments the message must hold
+#: (the case layer's message, railvib.engine.case.check_fmu_argument, as railvib.fmu_case refuses,
+#: under the variable's name, value, range).
+BAD_INPUTS = [
+    ("train_speed", 150.0, ["train_speed must lie in [1, 100] m/s, got 150.0"]),
+    ("train_speed", 0.5, ["train_speed must lie in [1, 100] m/s, got 0.5"]),
+    ("train_speed", math.nan, ["train_speed must lie in [1, 100] m/s, got nan"]),
+    ("train_speed", math.inf, ["train_speed must lie in [1, 100] m/s, got inf"]),
+    ("stiffness_scatter", 0.99, ["stiffness_scatter must lie in [0, 0.95], got 0.99"]),
+    ("stiffness_scatter", -0.1, ["stiffness_scatter must lie in [0, 0.95], got -0.1"]),
+    ("distance", 0.5, ["distance must lie in [1, 200] m, got 0.5"]),
+    ("distance", 1e4, ["distance must lie in [1, 200] m, got 10000.0"]),
+    ("distance", -math.inf, ["distance must lie in [1, 200] m, got -inf"]),
+    ("wheelset_mass", -1.0, ["wheelset_mass must lie in [0, 10000] kg, got -1.0"]),
+    ("wheelset_mass", math.nan, ["wheelset_mass must lie in [0, 10000] kg, got nan"]),
+    ("axle_load", 1e6, ["axle_load must lie in [0, 500000] N, got 1000000.0"]),
+    ("realisations", -1, ["realisations must be an integer in [0, 100000], got -1"]),
+    ("realisations", 1_000_000, ["realisations must be an integer in [0, 100000], got 1000000"]),
+    ("seed", -3, ["seed must be an integer in [0, 2147483647], got -3"]),
+    ("scenario", "nowhere", ["scenario must be one of", "(site_w, standard), got 'nowhere'"]),
+    ("scenario", "", ["scenario = ''", "non-empty"]),
+]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -68,15 +92,17 @@ def run_fresh(arguments: list[str], cwd: Path, *, timeout: float = 300.0):
 
 
 class FreshJobs:
-    """Commands run one after the other in fresh processes, in a background thread.
+    """Commands run in fresh processes, ``workers`` at a time, in background threads.
 
     The FMU tests start their slow fresh-process runs at once and collect the results at the
-    end, so that the runs overlap the in-process tests (one fresh process at a time, so that on
-    two cores each side keeps one). ``result(name)`` waits for the job and returns its
-    CompletedProcess; ``stop()`` kills a job still running.
+    end, so that the runs overlap the in-process tests (one fresh process at a time by
+    default, so that on two cores each side keeps one; a module without in-process tests may
+    run two). ``result(name)`` waits for the job and returns its CompletedProcess; ``stop()``
+    kills the jobs still running.
     """
 
-    def __init__(self, jobs: dict[str, list], cwd: Path, *, timeout: float = 600.0):
+    def __init__(self, jobs: dict[str, list], cwd: Path, *, timeout: float = 600.0, workers=1):
+        import queue
         import threading
 
         self._jobs = dict(jobs)
@@ -84,35 +110,45 @@ class FreshJobs:
         self._timeout = timeout
         self._results: dict[str, subprocess.CompletedProcess] = {}
         self._done = {name: threading.Event() for name in self._jobs}
-        self._process: subprocess.Popen | None = None
+        self._processes: dict[str, subprocess.Popen] = {}
         self._stopped = False
-        self._thread = threading.Thread(target=self._run, daemon=True)
-        self._thread.start()
+        self._pending: queue.Queue = queue.Queue()
+        for name in self._jobs:
+            self._pending.put(name)
+        self._threads = [threading.Thread(target=self._run, daemon=True) for _ in range(workers)]
+        for thread in self._threads:
+            thread.start()
 
     def _run(self) -> None:
-        for name, arguments in self._jobs.items():
-            if self._stopped:
-                break
-            command = [sys.executable, "-P", *map(str, arguments)]
+        import queue
+
+        while not self._stopped:
             try:
-                self._process = subprocess.Popen(
-                    command,
-                    cwd=self._cwd,
-                    env=fresh_environment(),
-                    stdout=subprocess.PIPE,
-                    stderr=subprocess.PIPE,
-                    text=True,
-                )
-                stdout, stderr = self._process.communicate(timeout=self._timeout)
-                code = self._process.returncode
-            except subprocess.TimeoutExpired:
-                self._process.kill()
-                stdout, stderr = self._process.communicate()
-                code, stderr = -9, f"timed out after {self._timeout} s\n{stderr}"
-            self._results[name] = subprocess.CompletedProcess(command, code, stdout, stderr)
+                name = self._pending.get_nowait()
+            except queue.Empty:
+                break
+            self._results[name] = self._run_one(name, self._jobs[name])
             self._done[name].set()
-        for event in self._done.values():
-            event.set()
+
+    def _run_one(self, name: str, arguments: list) -> subprocess.CompletedProcess:
+        command = [sys.executable, "-P", *map(str, arguments)]
+        process = subprocess.Popen(
+            command,
+            cwd=self._cwd,
+            env=fresh_environment(),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        self._processes[name] = process
+        try:
+            stdout, stderr = process.communicate(timeout=self._timeout)
+            code = process.returncode
+        except subprocess.TimeoutExpired:
+            process.kill()
+            stdout, stderr = process.communicate()
+            code, stderr = -9, f"timed out after {self._timeout} s\n{stderr}"
+        return subprocess.CompletedProcess(command, code, stdout, stderr)
 
     def result(self, name: str) -> subprocess.CompletedProcess:
         self._done[name].wait()
@@ -132,10 +168,13 @@ class FreshJobs:
 
     def stop(self) -> None:
         self._stopped = True
-        process = self._process
-        if process is not None and process.poll() is None:
-            process.kill()
-        self._thread.join(timeout=30)
+        for process in list(self._processes.values()):
+            if process.poll() is None:
+                process.kill()
+        for thread in self._threads:
+            thread.join(timeout=30)
+        for event in self._done.values():  # jobs never started: result() raises
+            event.set()
 
 
 def runner_arguments(fmu: Path, start_values: dict, *, stop_time: float = 1.0) -> list:
@@ -293,6 +332,8 @@ def _driver():
 _DRIVER = _driver()
 #: One FMU instance driven through fmpy's FMU2Slave, its messages collected (the driver's).
 Slave = _DRIVER.Slave
+#: The same for an FMI 3.0 FMU (fmpy's FMU3Slave; arrays set and read whole).
+Slave3 = _DRIVER.Slave3
 #: Every message logged by instances named ``name`` (with any number), also failed ones.
 fmu_messages = _DRIVER.messages_of
 FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = (
@@ -305,7 +346,12 @@ FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = (
 
 
 def outputs(slave) -> dict:
-    """All outputs of ``slave`` as arrays (see :func:`arrays`)."""
+    """All band outputs and ``v_rms`` of ``slave`` as arrays (see :func:`arrays`); of an FMI
+    3.0 :class:`Slave3`, its arrays as they are."""
+    import numpy as np
+
+    if isinstance(slave, Slave3):
+        return {name: np.array(slave.get(name)) for name in BANDED} | {"v_rms": slave.get("v_rms")}
     return arrays(dict(zip(OUTPUT_NAMES, slave.reals(OUTPUT_NAMES), strict=True)))
 
 

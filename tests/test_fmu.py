@@ -4,7 +4,7 @@ The FMU is built in a separate process. The bundle itself (railvib/ and models/ 
 is tested by simulating it in fresh processes whose import path holds neither this source tree
 nor PYTHONPATH; the behaviour tests drive instances in this process through fmpy's low-level
 FMU2Slave (the FMU imports its own railvib privately, even here: a test that replaces the
-engine's ``predict_case`` replaces it in that copy's slave, :func:`fmu_slave`). Outputs are
+engine's ``predict_case`` replaces it in that copy's model module, :func:`fmu_model`). Outputs are
 compared with
 ``railvib.predict`` of the source tree.
 """
@@ -26,6 +26,7 @@ fmpy = pytest.importorskip("fmpy", reason="the FMU tests need fmpy (pip install 
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 from fmu_helpers import (  # noqa: E402
+    BAD_INPUTS,
     DEFAULTS,
     FMI_DISCARD,
     FMI_ERROR,
@@ -109,13 +110,14 @@ def slave(unzipdir, model_description):
         yield instance
 
 
-def fmu_slave():
-    """The slave module that the FMU's instances in this process use (loaded privately)."""
+def fmu_model(unzipdir: Path):
+    """The model module (``railvib_fmu_model``, which the FMI 2.0 and 3.0 slaves share) that
+    the instances of the FMU in ``unzipdir`` use in this process (loaded privately, under the
+    build's name)."""
     import sys
 
-    builds = sys.modules["_railvib_fmu_builds"].builds
-    (entry,) = builds.values()  # this test module builds and loads one FMU
-    return entry["slave"]
+    build = json.loads((unzipdir / "resources" / "railvib_build.json").read_text())
+    return sys.modules[f"_railvib_fmu_{build['build_id']}.railvib_fmu_model"]
 
 
 def _is_under(path: str | None, folder: Path) -> bool:
@@ -281,28 +283,6 @@ def test_two_instances_stay_independent(unzipdir, model_description):
 # Bad input
 # ----------------------------------------------------------------------------------------------
 
-BAD_INPUTS = [
-    # name, value, fragments the message must hold: the case layer's message (railvib.engine.case.
-    # check_fmu_argument, as railvib.fmu_case refuses) under the variable's name, value, range
-    ("train_speed", 150.0, ["train_speed must lie in [1, 100] m/s, got 150.0"]),
-    ("train_speed", 0.5, ["train_speed must lie in [1, 100] m/s, got 0.5"]),
-    ("train_speed", math.nan, ["train_speed must lie in [1, 100] m/s, got nan"]),
-    ("train_speed", math.inf, ["train_speed must lie in [1, 100] m/s, got inf"]),
-    ("stiffness_scatter", 0.99, ["stiffness_scatter must lie in [0, 0.95], got 0.99"]),
-    ("stiffness_scatter", -0.1, ["stiffness_scatter must lie in [0, 0.95], got -0.1"]),
-    ("distance", 0.5, ["distance must lie in [1, 200] m, got 0.5"]),
-    ("distance", 1e4, ["distance must lie in [1, 200] m, got 10000.0"]),
-    ("distance", -math.inf, ["distance must lie in [1, 200] m, got -inf"]),
-    ("wheelset_mass", -1.0, ["wheelset_mass must lie in [0, 10000] kg, got -1.0"]),
-    ("wheelset_mass", math.nan, ["wheelset_mass must lie in [0, 10000] kg, got nan"]),
-    ("axle_load", 1e6, ["axle_load must lie in [0, 500000] N, got 1000000.0"]),
-    ("realisations", -1, ["realisations must be an integer in [0, 100000], got -1"]),
-    ("realisations", 1_000_000, ["realisations must be an integer in [0, 100000], got 1000000"]),
-    ("seed", -3, ["seed must be an integer in [0, 2147483647], got -3"]),
-    ("scenario", "nowhere", ["scenario must be one of", "(site_w, standard), got 'nowhere'"]),
-    ("scenario", "", ["scenario = ''", "non-empty"]),
-]
-
 
 @pytest.mark.parametrize(("name", "value", "fragments"), BAD_INPUTS)
 def test_bad_start_value_is_refused(slave, name, value, fragments):
@@ -347,7 +327,7 @@ def test_fixed_parameter_after_initialisation_is_refused(slave):
     assert_outputs_equal(outputs(slave), reference())
 
 
-def test_prediction_refused_by_railvib_discards_the_step(slave, monkeypatch):
+def test_prediction_refused_by_railvib_discards_the_step(slave, unzipdir, monkeypatch):
     slave.initialise()
     assert slave.step() == FMI_OK
     before = outputs(slave)
@@ -355,7 +335,7 @@ def test_prediction_refused_by_railvib_discards_the_step(slave, monkeypatch):
     def refuse(case, **kwargs):
         raise ValueError("speed must lie in (0, 170) m/s, got 30.0")
 
-    monkeypatch.setattr(fmu_slave(), "predict_case", refuse)
+    monkeypatch.setattr(fmu_model(unzipdir), "predict_case", refuse)
     slave.set(train_speed=30.0)
     assert slave.step() == FMI_DISCARD
     message = slave.errors()[-1]
@@ -369,7 +349,7 @@ def test_prediction_refused_by_railvib_discards_the_step(slave, monkeypatch):
     assert_outputs_equal(outputs(slave), reference(**FAR_SLOW))
 
 
-def test_non_finite_prediction_never_reaches_the_outputs(slave, monkeypatch):
+def test_non_finite_prediction_never_reaches_the_outputs(slave, unzipdir, monkeypatch):
     def poisoned(case, **kwargs):
         values = np.full(25, 1e-6)
         values[3] = np.nan
@@ -381,7 +361,7 @@ def test_non_finite_prediction_never_reaches_the_outputs(slave, monkeypatch):
             dynamic_load=np.ones(25),
         )
 
-    monkeypatch.setattr(fmu_slave(), "predict_case", poisoned)
+    monkeypatch.setattr(fmu_model(unzipdir), "predict_case", poisoned)
     slave.initialise(distance=12.0)  # a value no test computed: the first prediction fails
     values = outputs(slave)
     assert all(np.all(values[k] == 0.0) for k in ("v_total", "v_static", "F_dynamic"))
