@@ -1,15 +1,18 @@
-"""Build dist/RailVib.fmu (FMI 2.0 co-simulation, pythonfmu) and optionally run it with fmpy.
+"""Build dist/RailVib.fmu (FMI 2.0, pythonfmu) or dist/RailVib-fmi3.fmu (FMI 3.0, pythonfmu3).
 
     python build_fmu.py                       # build and validate dist/RailVib.fmu
+    python build_fmu.py --fmi 3               # build and validate dist/RailVib-fmi3.fmu
     python build_fmu.py --run                 # build, then simulate it and print the band table
     python build_fmu.py --run --scenario site_w --speed-kmh 100 --scatter 0.3 --distance 20
     python build_fmu.py --cross-check out/cross-check  # + a tool-chain validation submission
     python build_fmu.py --host-env                     # the environment for C-based tools
 
-The FMU holds the entry module ``fmu_src/railvib_fmu.py``, the slave ``railvib_fmu_slave.py``,
-its interface ``railvib_fmu_spec.py`` and wrapper workarounds ``railvib_fmu_host.py``, the
-``railvib`` package, the ``models/`` folder and ``railvib_build.json`` (the build's identity)
-under ``resources/``: it runs in any Python 3.11+ that has numpy and scipy, without railvib
+The FMU holds the entry module ``fmu_src/railvib_fmu.py`` (FMI 3.0: ``railvib_fmu3.py``), the
+slave adaptor ``railvib_fmu_slave.py`` (``railvib_fmu3_slave.py``), the model side both share
+``railvib_fmu_model.py``, its interface ``railvib_fmu_spec.py``, wrapper workarounds
+``railvib_fmu_host.py`` and the private loader ``railvib_fmu_loader.py``, the ``railvib``
+package, the ``models/`` folder and ``railvib_build.json`` (the build's identity) under
+``resources/``: it runs in any Python 3.11+ that has numpy and scipy, without railvib
 installed.
 ``--run`` simulates the built file in a fresh Python process whose import path holds neither
 this source tree nor an installed railvib ahead of the FMU's resources, so it exercises the FMU
@@ -28,22 +31,79 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent
 SOURCE = ROOT / "fmu_src"
-SCRIPT = SOURCE / "railvib_fmu.py"
-HELPERS = tuple(SOURCE / f"railvib_fmu_{name}.py" for name in ("slave", "spec", "host"))
 RUNNER = SOURCE / "railvib_fmu_run.py"
 BUNDLED = (ROOT / "railvib", ROOT / "models")
-#: The top-level modules each build imports privately (railvib_fmu.py): never shared with the
-#: host's modules of the same names, nor with another build's.
-PRIVATE_MODULES = ("railvib", *(path.stem for path in HELPERS))
-#: pythonfmu versions whose C wrapper railvib_fmu.py knows (see its docstring).
-SUPPORTED_PYTHONFMU = ("0.7.0",)
-#: FMU capabilities beyond pythonfmu's defaults.
-CAPABILITIES = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True}
-DEFAULT_DESTINATION = ROOT / "dist" / "RailVib.fmu"
+#: The modules both FMUs bundle: the shared model side, the interface, the wrapper workarounds
+#: and the private loader (railvib_fmu_loader.py).
+SHARED_HELPERS = tuple(
+    SOURCE / f"railvib_fmu_{name}.py" for name in ("model", "spec", "host", "loader")
+)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Flavour:
+    """What one FMI version's FMU is built from and with.
+
+    ``script`` is the entry module pythonfmu's builder gets, ``slave`` the adaptor of the shared
+    model; ``wrapper`` the builder package, pinned to the ``supported`` versions (their C
+    wrappers are the ones the entry and ``railvib_fmu_host.py`` know); ``capabilities`` the
+    model-description flags beyond the builder's defaults.
+    """
+
+    fmi: int
+    script: Path
+    slave: Path
+    wrapper: str
+    supported: tuple[str, ...]
+    capabilities: dict
+    destination: Path
+
+    @property
+    def helpers(self) -> tuple[Path, ...]:
+        return (self.slave, *SHARED_HELPERS)
+
+    @property
+    def private_modules(self) -> tuple[str, ...]:
+        """The top-level modules each build imports privately (railvib_fmu_loader.py): never
+        shared with the host's modules of the same names, nor with another build's."""
+        return ("railvib", *(path.stem for path in self.helpers))
+
+
+FLAVOURS = {
+    2: Flavour(
+        fmi=2,
+        script=SOURCE / "railvib_fmu.py",
+        slave=SOURCE / "railvib_fmu_slave.py",
+        wrapper="pythonfmu",
+        supported=("0.7.0",),
+        capabilities={"canGetAndSetFMUstate": True, "canSerializeFMUstate": True},
+        destination=ROOT / "dist" / "RailVib.fmu",
+    ),
+    3: Flavour(
+        fmi=3,
+        script=SOURCE / "railvib_fmu3.py",
+        slave=SOURCE / "railvib_fmu3_slave.py",
+        wrapper="pythonfmu3",
+        supported=("0.3.4",),
+        # pythonfmu3's Python API writes canHandleVariableCommunicationStepSize="false" unless
+        # it is given (a stale loop variable in Fmi3SlaveBase.to_xml); RailVib handles any step
+        capabilities={
+            "canGetAndSetFMUState": True,
+            "canSerializeFMUState": True,
+            "canHandleVariableCommunicationStepSize": True,
+        },
+        destination=ROOT / "dist" / "RailVib-fmi3.fmu",
+    ),
+}
+#: FMI 2.0's, as before FMI 3.0 came (the default).
+SCRIPT = FLAVOURS[2].script
+HELPERS = FLAVOURS[2].helpers
+DEFAULT_DESTINATION = FLAVOURS[2].destination
 
 
 class BuildError(RuntimeError):
@@ -51,21 +111,27 @@ class BuildError(RuntimeError):
 
 
 def build(
-    destination: Path | str = DEFAULT_DESTINATION, *, validate: bool = True, tables: bool = True
+    destination: Path | str | None = None,
+    *,
+    validate: bool = True,
+    tables: bool = True,
+    fmi: int = 2,
 ) -> Path:
-    """Build the FMU at ``destination`` (a ``.fmu`` path) and return its path.
+    """Build the FMI ``fmi`` (2 or 3) FMU at ``destination`` (a ``.fmu`` path) and return it.
 
-    ``railvib/`` and ``models/`` are copied without caches (``__pycache__``, ``*.pyc``) into a
-    staging folder that pythonfmu bundles under ``resources/``. With ``tables`` the bundled
-    scenarios' soil tables are brought up to date (:func:`prepare_tables`) and bundled in
-    ``models/tables/`` (about 19 MB: the FMU starts without computing them); without, they are
-    left out (an FMU of about 1.4 MB that computes them at its first prediction). With
-    ``validate`` the model description is checked with ``fmpy.validation.validate_fmu``; any
-    problem is a BuildError.
+    ``destination`` defaults to ``dist/RailVib.fmu`` (FMI 2.0) or ``dist/RailVib-fmi3.fmu``
+    (FMI 3.0). ``railvib/`` and ``models/`` are copied without caches (``__pycache__``,
+    ``*.pyc``) into a staging folder that the builder (pythonfmu, or pythonfmu3) bundles under
+    ``resources/``. With ``tables`` the bundled scenarios' soil tables are brought up to date
+    (:func:`prepare_tables`) and bundled in ``models/tables/`` (about 19 MB: the FMU starts
+    without computing them); without, they are left out (an FMU of about 1.4 MB that computes
+    them at its first prediction). With ``validate`` the model description is checked with
+    ``fmpy.validation.validate_fmu``; any problem is a BuildError.
     """
-    from pythonfmu.builder import FmuBuilder
-
-    destination = Path(destination).resolve()
+    if fmi not in FLAVOURS:
+        raise BuildError(f"fmi must be one of {sorted(FLAVOURS)}, got {fmi!r}")
+    flavour = FLAVOURS[fmi]
+    destination = Path(destination or flavour.destination).resolve()
     if destination.suffix != ".fmu":
         raise BuildError(f"destination must be a .fmu file, got {destination}")
     destination.parent.mkdir(parents=True, exist_ok=True)
@@ -73,7 +139,7 @@ def build(
     for path in (str(SOURCE), str(ROOT)):
         if path not in sys.path:
             sys.path.insert(0, path)
-    pythonfmu_version = _pythonfmu_version()
+    wrapper_version = _wrapper_version(flavour)
     if tables:
         prepare_tables()
     left_out = ("__pycache__", "*.pyc") if tables else ("__pycache__", "*.pyc", "tables")
@@ -86,14 +152,12 @@ def build(
             target = staging / folder.name
             shutil.copytree(folder, target, ignore=shutil.ignore_patterns(*left_out))
             project_files.append(target)
-        project_files.extend(HELPERS)
+        project_files.extend(flavour.helpers)
         info = staging / BUILD_INFO
-        info.write_text(json.dumps(build_info(project_files, pythonfmu_version), indent=1) + "\n")
+        identity = build_info(project_files, wrapper_version, flavour)
+        info.write_text(json.dumps(identity, indent=1) + "\n")
         project_files.append(info)
-        built = FmuBuilder.build_FMU(
-            SCRIPT, dest=destination, project_files=project_files, **CAPABILITIES
-        )
-    built = Path(built)
+        built = _run_builder(flavour, destination, project_files, staging)
     if validate:
         from fmpy.validation import validate_fmu
 
@@ -101,6 +165,26 @@ def build(
         if problems:
             raise BuildError(f"{built} is not a valid FMU:\n" + "\n".join(problems))
     return built
+
+
+def _run_builder(flavour: Flavour, destination: Path, project_files: list, staging: Path) -> Path:
+    """Run ``flavour``'s builder; the FMU lands at ``destination`` (renamed into place)."""
+    if flavour.fmi == 2:
+        from pythonfmu.builder import FmuBuilder
+
+        built = FmuBuilder.build_FMU(
+            flavour.script, dest=destination, project_files=project_files, **flavour.capabilities
+        )
+        return Path(built)
+    from pythonfmu3.builder import FmuBuilder as Fmu3Builder
+
+    # pythonfmu3 takes a folder and names the file after the model (RailVib.fmu)
+    folder = staging / "out"
+    built = Fmu3Builder.build_FMU(
+        flavour.script, dest=folder, project_files=project_files, **flavour.capabilities
+    )
+    shutil.move(str(built), str(destination))
+    return destination
 
 
 def prepare_tables(models: Path = ROOT / "models") -> list[Path]:
@@ -136,28 +220,42 @@ def prepare_tables(models: Path = ROOT / "models") -> list[Path]:
 BUILD_INFO = "railvib_build.json"
 
 
-def _pythonfmu_version() -> str:
-    from pythonfmu import __version__
+def _wrapper_version(flavour: Flavour = FLAVOURS[2]) -> str:
+    """The installed version of ``flavour``'s builder package; BuildError if not supported."""
+    import importlib
 
-    if __version__ not in SUPPORTED_PYTHONFMU:
-        raise BuildError(
-            f"pythonfmu {__version__} is installed; this build supports pythonfmu "
-            f"{', '.join(SUPPORTED_PYTHONFMU)} (its C wrapper needs the workarounds in "
-            "fmu_src/railvib_fmu.py): pip install -e '.[fmu]'"
+    try:
+        version = importlib.import_module(flavour.wrapper).__version__
+    except ImportError:
+        version = None
+    if version not in flavour.supported:
+        found = (
+            f"{flavour.wrapper} {version} is installed"
+            if version
+            else (f"{flavour.wrapper} is not installed")
         )
-    return __version__
+        raise BuildError(
+            f"{found}; the FMI {flavour.fmi}.0 build supports {flavour.wrapper} "
+            f"{', '.join(flavour.supported)} (its C wrapper needs the workarounds in "
+            f"fmu_src/{flavour.script.name}): pip install -e '.[fmu]'"
+        )
+    return version
 
 
-def build_info(project_files: list[Path], pythonfmu_version: str) -> dict:
+def build_info(
+    project_files: list[Path], pythonfmu_version: str, flavour: Flavour = FLAVOURS[2]
+) -> dict:
     """The build's identity: a hash of every bundled file, and what it was built with.
 
-    Two builds of the same files with the same pythonfmu have the same ``build_id`` (and may
+    Two builds of the same files with the same builder have the same ``build_id`` (and may
     share their loaded modules in one process); any change of code or models gives a new one.
+    ``wrapper``/``pythonfmu`` name the builder package and its version, ``slave`` the slave
+    module the loader imports, ``fmi`` the FMI version.
     """
     import numpy
 
-    digest = hashlib.sha256(f"pythonfmu {pythonfmu_version}\n".encode())
-    for path in [SCRIPT, *project_files]:
+    digest = hashlib.sha256(f"{flavour.wrapper} {pythonfmu_version}\n".encode())
+    for path in [flavour.script, *project_files]:
         files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
         for file in files:
             relative = file.relative_to(path.parent).as_posix()
@@ -169,7 +267,10 @@ def build_info(project_files: list[Path], pythonfmu_version: str) -> dict:
         "python": f"{sys.version_info.major}.{sys.version_info.minor}",
         "python_executable": sys.executable,
         "numpy": numpy.__version__,
-        "modules": list(PRIVATE_MODULES),
+        "modules": list(flavour.private_modules),
+        "slave": flavour.slave.stem,
+        "wrapper": flavour.wrapper,
+        "fmi": f"{flavour.fmi}.0",
     }
 
 
@@ -200,7 +301,8 @@ def run(fmu: Path, start_values: dict[str, object], *, stop_time: float = 1.0) -
 def host_environment() -> dict[str, str]:
     """The environment a C-based FMI tool needs to run RailVib.fmu with THIS Python.
 
-    RailVib.so (pythonfmu's wrapper) does not link libpython: the tool must preload it
+    RailVib.so (pythonfmu's wrapper, and pythonfmu3's in RailVib-fmi3.fmu: the same for both)
+    does not link libpython: the tool must preload it
     (``LD_PRELOAD``). The interpreter it starts must find its standard library
     (``PYTHONHOME`` = this Python's base installation, never a virtual environment) and numpy
     and scipy (``PYTHONPATH`` = this environment's site-packages). Linux only (macOS and
@@ -243,10 +345,19 @@ def _parser() -> argparse.ArgumentParser:
         "one-third-octave band table."
     )
     parser.add_argument(
+        "--fmi",
+        type=int,
+        choices=sorted(FLAVOURS),
+        default=2,
+        help="FMI version: 2 (pythonfmu, band outputs as scalars v_total[1..25]; the default) "
+        "or 3 (pythonfmu3, band outputs as arrays)",
+    )
+    parser.add_argument(
         "--dest",
         type=Path,
-        default=DEFAULT_DESTINATION,
-        help=f"where to write the FMU (default {DEFAULT_DESTINATION.relative_to(ROOT)})",
+        default=None,
+        help=f"where to write the FMU (default {FLAVOURS[2].destination.relative_to(ROOT)}, "
+        f"with --fmi 3 {FLAVOURS[3].destination.relative_to(ROOT)})",
     )
     parser.add_argument("--no-validate", action="store_true", help="skip fmpy's validation")
     parser.add_argument(
@@ -287,7 +398,12 @@ def _cross_check_without_tables(arguments) -> int:
     """The cross-check submission, with an FMU built without tables: the FMI cross-check
     repository takes FMUs of at most 10 MB (its results equal those with tables, bit for bit)."""
     with tempfile.TemporaryDirectory(prefix="railvib_cross_check_") as folder:
-        fmu = build(Path(folder) / "RailVib.fmu", validate=not arguments.no_validate, tables=False)
+        fmu = build(
+            Path(folder) / "RailVib.fmu",
+            validate=not arguments.no_validate,
+            tables=False,
+            fmi=arguments.fmi,
+        )
         return cross_check(fmu, arguments.cross_check)
 
 
@@ -305,7 +421,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         fmu = build(
-            arguments.dest, validate=not arguments.no_validate, tables=not arguments.no_tables
+            arguments.dest,
+            validate=not arguments.no_validate,
+            tables=not arguments.no_tables,
+            fmi=arguments.fmi,
         )
     except BuildError as error:
         print(f"build_fmu: {error}", file=sys.stderr)

@@ -34,16 +34,28 @@ COLUMNS = (
 )
 
 
+#: FMI 2 and FMI 3 types of numbers: floating point, integer.
+FLOATS = ("Real", "Float64")
+INTEGERS = ("Integer", "Int32", "Int64", "UInt64")
+
+
 def parse_start_values(model_description, items: list[str]) -> dict[str, object]:
-    """``name=value`` strings to typed start values (Real, Integer, String from the FMU)."""
-    types = {variable.name: variable.type for variable in model_description.modelVariables}
+    """``name=value`` strings to typed start values (Real/Float64, Integer/Int32, String from
+    the FMU; an FMI 3 array takes comma-separated values, ``name=0.5,1,2,...``)."""
+    variables = {variable.name: variable for variable in model_description.modelVariables}
     values: dict[str, object] = {}
     for item in items:
         name, separator, text = item.partition("=")
-        if not separator or name not in types:
+        if not separator or name not in variables:
             raise SystemExit(f"--start {item!r}: expected NAME=VALUE with NAME a variable")
-        kind = types[name]
-        values[name] = float(text) if kind == "Real" else int(text) if kind == "Integer" else text
+        variable = variables[name]
+        kind = variable.type
+        if getattr(variable, "dimensions", None):
+            values[name] = [float(part) for part in text.split(",")]
+        elif kind in FLOATS:
+            values[name] = float(text)
+        else:
+            values[name] = int(text) if kind in INTEGERS else text
     return values
 
 
@@ -98,11 +110,13 @@ def table(report: dict) -> str:
         f"railvib imported from {report['railvib_file']}",
         " ".join(f"{label:>17}" for _, label in COLUMNS),
     ]
-    band = 1
-    while f"f_centre[{band}]" in outputs:
-        values = [outputs[f"{name}[{band}]"] for name, _ in COLUMNS]
+    if isinstance(outputs.get("f_centre"), list):  # FMI 3: arrays
+        rows = zip(*(outputs[name] for name, _ in COLUMNS), strict=True)
+    else:  # FMI 2: one scalar per band
+        count = sum(name.startswith("f_centre[") for name in outputs)
+        rows = ([outputs[f"{name}[{b}]"] for name, _ in COLUMNS] for b in range(1, count + 1))
+    for values in rows:
         lines.append(f"{values[0]:17.4f} " + " ".join(f"{value:17.4e}" for value in values[1:]))
-        band += 1
     lines.append(f"{'v_rms':>17} {outputs['v_rms']:17.4e}")
     return "\n".join(lines)
 

@@ -1,4 +1,4 @@
-"""Driving an FMI 2.0 co-simulation FMU with fmpy: the one driver of railvib's FMU users.
+"""Driving an FMI 2.0 or 3.0 co-simulation FMU with fmpy: the one driver of railvib's FMU users.
 
 The FMU runner (``fmu_src/railvib_fmu_run.py``), a sweep's ``fmu=`` path
 (:mod:`railvib.analyses.sweep_fmu`), the tests' helpers, the cross-check writer and the
@@ -7,7 +7,8 @@ benchmarks all drive RailVib.fmu through this module:
 - :class:`Slave`: one instance through fmpy's low-level ``FMU2Slave``, with every message it
   logs collected (debug logging on, so that pythonfmu passes every message on), typed
   ``set``/``get`` by variable name, ``initialise``, ``step`` returning the fmi2Status instead
-  of raising, and ``free``;
+  of raising, and ``free``; :class:`Slave3` the same through ``FMU3Slave`` (FMI 3.0: arrays
+  are set from and read as lists);
 - :func:`simulate`: one ``fmpy.simulate_fmu`` run of an FMU file as an fmpy user makes it, as a
   report (outputs and parameters at the last time, whether the stop time was reached, every
   message, a failed FMI call);
@@ -37,8 +38,10 @@ __all__ = [
     "FMI_OK",
     "FMI_WARNING",
     "Slave",
+    "Slave3",
     "band_values",
     "messages_of",
+    "open_slave",
     "simulate",
     "time_series",
 ]
@@ -179,6 +182,93 @@ class Slave:
         self.free()
 
 
+class Slave3(Slave):
+    """One instance of an FMI 3.0 FMU extracted to ``unzipdir`` (fmpy's ``FMU3Slave``), with
+    :class:`Slave`'s interface.
+
+    Float64 arrays are set from sequences and read as lists (``get``); Int32, UInt64 and
+    String are typed as the model description says. An FMI 3.0 logger has no instance
+    argument: each instance has its own, which files its messages under its name.
+    """
+
+    def __init__(self, unzipdir: str | Path, model_description, name: str = "instance"):
+        from fmpy.fmi3 import FMU3Slave
+
+        self.name = f"{name}-{next(_COUNTER)}"
+        self.messages = _MESSAGES.setdefault(self.name, [])
+        self.variables = {v.name: v for v in model_description.modelVariables}
+        self.time = 0.0
+        messages = self.messages
+
+        def log(_environment, status, category, message) -> None:
+            text = (message or b"").decode("utf-8", "replace")
+            messages.append((int(status), (category or b"").decode(), text))
+
+        self.fmu = FMU3Slave(
+            guid=model_description.guid,
+            unzipDirectory=str(unzipdir),
+            modelIdentifier=model_description.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        self.fmu.instantiate(loggingOn=True, logMessage=log)
+        self._freed = False
+        self._initialised = False
+
+    def size(self, name: str) -> int:
+        """The number of values of the variable ``name`` (its dimensions' start values)."""
+        count = 1
+        for dimension in self.variables[name].dimensions:
+            count *= int(dimension.start if dimension.start else dimension.variable.start)
+        return count
+
+    def set(self, **values) -> None:
+        """Set variables by name (Float64, a sequence for an array; Int32, UInt64, String)."""
+        for name, value in values.items():
+            variable = self.variables[name]
+            reference = [variable.valueReference]
+            if variable.type == "Float64":
+                array = self.size(name) > 1
+                self.fmu.setFloat64(reference, [float(v) for v in value] if array else [value])
+            elif variable.type == "Int32":
+                self.fmu.setInt32(reference, [int(value)])
+            elif variable.type == "UInt64":
+                self.fmu.setUInt64(reference, [int(value)])
+            else:
+                self.fmu.setString(reference, [str(value)])
+
+    def get(self, name: str):
+        """The value of the variable ``name`` (a list for an array)."""
+        variable = self.variables[name]
+        reference = [variable.valueReference]
+        if variable.type == "Float64":
+            values = self.fmu.getFloat64(reference, self.size(name))
+            return values if self.size(name) > 1 else values[0]
+        if variable.type == "Int32":
+            return self.fmu.getInt32(reference)[0]
+        if variable.type == "UInt64":
+            return self.fmu.getUInt64(reference)[0]
+        value = self.fmu.getString(reference)[0]
+        return value.decode() if isinstance(value, bytes) else value
+
+    def reals(self, names) -> list[float]:
+        """The values of the Float64 variables ``names`` (arrays flattened), in one call."""
+        references = [self.variables[name].valueReference for name in names]
+        return list(self.fmu.getFloat64(references, sum(self.size(name) for name in names)))
+
+    def initialise(self, **values) -> None:
+        """Enter initialisation (start time 0), set ``values``, exit initialisation."""
+        self._initialised = True
+        self.fmu.enterInitializationMode(startTime=0.0)
+        self.set(**values)
+        self.fmu.exitInitializationMode()
+
+
+def open_slave(unzipdir: str | Path, model_description, name: str = "instance") -> Slave:
+    """A :class:`Slave` or, for an FMI 3.0 FMU, a :class:`Slave3`."""
+    fmi3 = model_description.fmiVersion.startswith("3")
+    return (Slave3 if fmi3 else Slave)(unzipdir, model_description, name)
+
+
 def band_values(slave: Slave, name: str, n_bands: int = 25) -> list[float]:
     """The values of the band output ``name[1..n_bands]`` of ``slave``."""
     return slave.reals([f"{name}[{i}]" for i in range(1, n_bands + 1)])
@@ -187,10 +277,11 @@ def band_values(slave: Slave, name: str, n_bands: int = 25) -> list[float]:
 def simulate(fmu: str | Path, start_values: dict, *, stop_time: float = 1.0) -> dict:
     """Run ``fmu`` with ``fmpy.simulate_fmu`` from 0 to ``stop_time`` in one communication step.
 
-    Returns a report: the outputs and the Real/Integer parameters at the last time, the last
-    time and whether it equals the stop time (fmpy stops early, without an exception, when a
-    step returns fmi2Discard), every logged message, and a failure of an FMI call (``error``).
-    The extraction is removed afterwards.
+    Returns a report: the outputs and the numeric parameters at the last time (an FMI 3.0
+    array as a list), the last time and whether it equals the stop time (fmpy stops early,
+    without an exception, when a step returns fmi2Discard; on fmi3Discard it raises), every
+    logged message, and a failure of an FMI call (``error``). The extraction is removed
+    afterwards.
     """
     from fmpy import extract, read_model_description, simulate_fmu
 
@@ -201,7 +292,8 @@ def simulate(fmu: str | Path, start_values: dict, *, stop_time: float = 1.0) -> 
     parameters = [v.name for v in variables if v.causality == "parameter" and v.type != "String"]
     messages: list[dict] = []
 
-    def logger(_environment, _instance, status, category, message):
+    def logger(*arguments):  # FMI 2: (env, instance, status, ...), FMI 3: (env, status, ...)
+        status, category, message = arguments[-3:]
         messages.append(
             {
                 "status": int(status),
@@ -236,13 +328,20 @@ def simulate(fmu: str | Path, start_values: dict, *, stop_time: float = 1.0) -> 
         last = result[-1]
         report["last_time"] = float(last["time"])
         report["complete"] = math.isclose(report["last_time"], stop_time)
-        report["outputs"] = {name: float(last[name]) for name in outputs}
-        report["parameters"] = {name: float(last[name]) for name in parameters}
+        report["outputs"] = {name: _plain(last[name]) for name in outputs}
+        report["parameters"] = {name: _plain(last[name]) for name in parameters}
     except Exception as error:  # an FMI call failed: report it, do not hide it
         report["error"] = f"{type(error).__name__}: {error}"
     finally:
         shutil.rmtree(unzipdir, ignore_errors=True)
     return report
+
+
+def _plain(value) -> float | list[float]:
+    """A recorded value as JSON takes it: a float, or a list of floats (an FMI 3.0 array)."""
+    if getattr(value, "ndim", 0) > 0:
+        return [float(v) for v in value]
+    return float(value)
 
 
 def time_series(
@@ -261,7 +360,8 @@ def time_series(
 
     errors: list[str] = []
 
-    def logger(_environment, _instance, status, _category, message):
+    def logger(*arguments):  # FMI 2: (env, instance, status, ...), FMI 3: (env, status, ...)
+        status, _category, message = arguments[-3:]
         if int(status) >= FMI_ERROR:
             errors.append((message or b"").decode("utf-8", "replace"))
 
