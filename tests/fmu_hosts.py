@@ -3,13 +3,16 @@
     python -P tests/fmu_hosts.py CASE FMU [ARGUMENT ...]
 
 prints one JSON report on stdout (outputs, last times, logged messages) and exits 0; an abort
-at exit shows as the process's return code. The cases use fmpy's ``simulate_fmu`` and
-``FMU2Slave`` and libcosimpy as integrators do; none imports this source tree's railvib, so
-the FMU runs the railvib bundled in it.
+at exit shows as the process's return code. The cases use fmpy's ``simulate_fmu``,
+``FMU2Slave`` and ``FMU3Slave`` and libcosimpy as integrators do; none imports this source
+tree's railvib, so the FMU runs the railvib bundled in it. Most cases take an FMI 2.0 or an
+FMI 3.0 RailVib (:func:`open_instance` picks the instance class by the FMU's FMI version) and
+report outputs under FMI 2.0's names (``v_total[3]``; an FMI 3.0 array is flattened).
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import shutil
 import sys
@@ -18,6 +21,35 @@ N_BANDS = 25
 BANDS = [f"{name}[{i}]" for name in ("v_total", "F_dynamic") for i in range(1, N_BANDS + 1)]
 OUTPUTS = [*BANDS, "v_rms"]
 COSIM_STEP_NS = 100_000_000  # 0.1 s
+
+
+@functools.cache
+def is_fmi3(path) -> bool:
+    """Is the FMU (file or unzipped folder) an FMI 3.0 one?"""
+    from fmpy import read_model_description
+
+    return read_model_description(str(path)).fmiVersion.startswith("3")
+
+
+def open_instance(unzipdir, name: str, *, logging: bool = True):
+    """An :class:`Instance` (FMI 2.0) or :class:`Instance3` (FMI 3.0) of the FMU in ``unzipdir``."""
+    return (Instance3 if is_fmi3(unzipdir) else Instance)(unzipdir, name, logging=logging)
+
+
+def flatten(values: dict) -> dict:
+    """``{name: array or float}`` to FMI 2.0's flat names ``{name[i]: float}`` (and scalars)."""
+    flat = {}
+    for name, value in values.items():
+        if isinstance(value, list | tuple):
+            flat.update({f"{name}[{i}]": float(v) for i, v in enumerate(value, start=1)})
+        else:
+            flat[name] = float(value)
+    return flat
+
+
+def base_names(names) -> list[str]:
+    """FMI 2.0's flat names to the FMI 3.0 variables that hold them (``v_total[3]``: v_total)."""
+    return list(dict.fromkeys(name.partition("[")[0] for name in names))
 
 
 class Instance:
@@ -99,6 +131,81 @@ class Instance:
         self.fmu.freeInstance()
 
 
+class Instance3(Instance):
+    """One FMU3Slave from ``unzipdir``, with :class:`Instance`'s interface (FMI 3.0 calls).
+
+    Arrays are set from sequences; :meth:`outputs` reads each FMI 3.0 array once and returns
+    FMI 2.0's flat names, so that the cases and their checks serve both versions.
+    """
+
+    def __init__(self, unzipdir, name: str, *, logging: bool = True):
+        from fmpy import read_model_description
+        from fmpy.fmi3 import FMU3Slave
+
+        self.description = read_model_description(str(unzipdir))
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        self.messages: list[dict] = []
+        self.time = 0.0
+
+        def logger(_environment, status, category, message):
+            self.messages.append(
+                {
+                    "status": int(status),
+                    "category": (category or b"").decode("utf-8", "replace"),
+                    "message": (message or b"").decode("utf-8", "replace"),
+                }
+            )
+
+        self.fmu = FMU3Slave(
+            guid=self.description.guid,
+            unzipDirectory=str(unzipdir),
+            modelIdentifier=self.description.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.fmu.instantiate(loggingOn=logging, logMessage=logger)
+
+    def size(self, name: str) -> int:
+        variable = self.variables[name]
+        return 25 if variable.dimensions else 1
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            variable = self.variables[name]
+            reference = [variable.valueReference]
+            if variable.type == "Float64":
+                array = isinstance(value, list | tuple)
+                self.fmu.setFloat64(reference, [float(v) for v in value] if array else [value])
+            elif variable.type == "Int32":
+                self.fmu.setInt32(reference, [int(value)])
+            elif variable.type == "UInt64":
+                self.fmu.setUInt64(reference, [int(value)])
+            else:
+                self.fmu.setString(reference, [str(value)])
+
+    def set_raw_string(self, name: str, data: bytes) -> None:
+        """fmi3SetString with bytes as they are (fmpy would encode a str as UTF-8)."""
+        from fmpy.fmi3 import fmi3String, fmi3ValueReference
+
+        references = (fmi3ValueReference * 1)(self.variables[name].valueReference)
+        values = (fmi3String * 1)(data)
+        status = self.fmu.fmi3SetString(self.fmu.component, references, 1, values, 1)
+        self.messages.append({"status": -1, "category": "setString", "message": str(status)})
+
+    def initialise(self, **values) -> None:
+        self.fmu.enterInitializationMode(startTime=0.0)
+        self.set(**values)
+        self.fmu.exitInitializationMode()
+        self.time = 0.0
+
+    def outputs(self, names=OUTPUTS) -> dict:
+        values = {}
+        for name in base_names(names):
+            read = self.fmu.getFloat64([self.variables[name].valueReference], self.size(name))
+            values[name] = read if self.size(name) > 1 else read[0]
+        flat = flatten(values)
+        return {name: flat[name] for name in names}
+
+
 # ----------------------------------------------------------------------------------------------
 # Cases
 # ----------------------------------------------------------------------------------------------
@@ -108,6 +215,7 @@ def case_loop(fmu: str) -> dict:
     """Three ``simulate_fmu`` calls in one process (the first thing an fmpy user writes)."""
     from fmpy import simulate_fmu
 
+    names = base_names(OUTPUTS) if is_fmi3(fmu) else OUTPUTS
     runs = []
     for kmh in (100.0, 160.0, 200.0):
         result = simulate_fmu(
@@ -115,14 +223,15 @@ def case_loop(fmu: str) -> dict:
             start_values={"train_speed": kmh / 3.6},
             stop_time=1.0,
             output_interval=0.5,
-            output=OUTPUTS,
+            output=names,
         )
         last = result[-1]
+        values = {name: last[name].tolist() for name in names}
         runs.append(
             {
                 "train_speed": kmh / 3.6,
                 "last_time": float(last["time"]),
-                "outputs": {name: float(last[name]) for name in OUTPUTS},
+                "outputs": flatten(values),
             }
         )
     return {"runs": runs}
@@ -133,8 +242,8 @@ def case_two_extractions(fmu: str) -> dict:
     from fmpy import extract
 
     folders = [extract(fmu), extract(fmu)]
-    first = Instance(folders[0], "first")
-    second = Instance(folders[1], "second")
+    first = open_instance(folders[0], "first")
+    second = open_instance(folders[1], "second")
     first.initialise()
     second.initialise(distance=30.0, stiffness_scatter=0.2)
     statuses = []
@@ -157,7 +266,7 @@ def case_lifecycle(fmu: str) -> dict:
     from fmpy import extract
 
     folder = extract(fmu)
-    instance = Instance(folder, "lifecycle")
+    instance = open_instance(folder, "lifecycle")
     instance.initialise()
     report = {"statuses": [instance.step()], "outputs": [instance.outputs()]}
     instance.set(train_speed=30.0)  # tunable, between steps
@@ -170,7 +279,7 @@ def case_lifecycle(fmu: str) -> dict:
     instance.free()
     shutil.rmtree(folder)  # the host deletes the first extraction, then instantiates anew
     folder = extract(fmu)
-    again = Instance(folder, "again")
+    again = open_instance(folder, "again")
     again.initialise(distance=20.0)
     report["statuses"].append(again.step())
     report["outputs"].append(again.outputs())
@@ -185,7 +294,7 @@ def case_state(fmu: str) -> dict:
     from fmpy import extract
 
     folder = extract(fmu)
-    instance = Instance(folder, "state")
+    instance = open_instance(folder, "state")
     instance.initialise(passage_start=-1.0)
     instance.step()
     names = [*OUTPUTS, "v_ground", "a_ground"]
@@ -203,7 +312,7 @@ def case_state(fmu: str) -> dict:
     instance.step()
     after_restore_step = instance.outputs(names)
     instance.fmu.freeFMUState(saved)
-    other = Instance(folder, "state-copy")
+    other = open_instance(folder, "state-copy")
     other.initialise(distance=12.0)
     state = other.fmu.deserializeFMUState(serialised)
     other.fmu.setFMUState(state)
@@ -229,7 +338,7 @@ def case_logging_off(fmu: str) -> dict:
     from fmpy import extract
 
     folder = extract(fmu)
-    instance = Instance(folder, "quiet", logging=False)
+    instance = open_instance(folder, "quiet", logging=False)
     instance.set(distance=500.0)  # out of range
     instance.set_raw_string("scenario", b"site\xff\xfe")  # not UTF-8
     instance.set(scenario="x" * 5000)  # oversized
@@ -238,7 +347,7 @@ def case_logging_off(fmu: str) -> dict:
     instance.set(distance=10.0)
     statuses.append(instance.step())
     instance.free()
-    loud = Instance(folder, "loud", logging=True)
+    loud = open_instance(folder, "loud", logging=True)
     loud.set_raw_string("scenario", b"\xc3\x28")
     loud.initialise()
     loud_statuses = [loud.step()]
@@ -261,7 +370,7 @@ def case_two_builds(first: str, second: str) -> dict:
     from fmpy import extract
 
     folders = [extract(first), extract(second)]
-    instances = [Instance(folder, f"build{i}") for i, folder in enumerate(folders)]
+    instances = [open_instance(folder, f"build{i}") for i, folder in enumerate(folders)]
     for instance in instances:
         instance.initialise()
     statuses = [instance.step() for instance in instances]
@@ -279,20 +388,111 @@ def case_two_builds(first: str, second: str) -> dict:
     return report
 
 
+#: Every output of RailVib, under FMI 2.0's names (v_total[1] ... and the scalars).
+EVERY_OUTPUT = [
+    *(
+        f"{name}[{i}]"
+        for name in ("f_centre", "v_total", "v_dynamic", "v_static", "F_dynamic")
+        for i in range(1, N_BANDS + 1)
+    ),
+    "v_rms",
+    "v_ground",
+    "a_ground",
+    "KB_F",
+    "KB_Fmax",
+    "VdB_max",
+]
+
+
+def case_fmi2_and_fmi3(fmi2: str, fmi3: str) -> dict:
+    """An FMI 2.0 and an FMI 3.0 RailVib in one process, alive at once, steps interleaved."""
+    from fmpy import extract
+
+    folders = [extract(fmi2), extract(fmi3)]
+    names = ("two", "three")
+    instances = [open_instance(f, n) for f, n in zip(folders, names, strict=True)]
+    values = {"passage_start": -1.0, "distance": 15.0}  # the passage is on at t = 0
+    for instance in instances:
+        instance.initialise(**values)
+    statuses, outputs = [], [[], []]
+    for _ in range(3):
+        for index, instance in enumerate(instances):
+            statuses.append(instance.step(0.05))
+            outputs[index].append(instance.outputs(EVERY_OUTPUT))
+    report = {
+        "statuses": statuses,
+        "outputs": outputs,
+        "messages": [instance.messages for instance in instances],
+        "builds": sorted(
+            entry["build"]["wrapper"]
+            for entry in sys.modules["_railvib_fmu_builds"].builds.values()
+        ),
+    }
+    for instance in instances:
+        instance.free()
+    for folder in folders:
+        shutil.rmtree(folder, ignore_errors=True)
+    return report
+
+
+def case_bad_calls(fmu: str) -> dict:
+    """FMI 3.0 calls a host should not make: each is refused with a message, none is fatal."""
+    from fmpy import extract
+    from fmpy.fmi1 import FMICallException
+
+    folder = extract(fmu)
+    instance = Instance3(folder, "bad", logging=False)
+    vr = {name: v.valueReference for name, v in instance.variables.items()}
+    fmu_ = instance.fmu
+    calls = {
+        "setFloat64 on a String": lambda: fmu_.setFloat64([vr["scenario"]], [1.0]),
+        "getFloat64 of a String": lambda: fmu_.getFloat64([vr["scenario"]]),
+        "setInt32 on a Float64": lambda: fmu_.setInt32([vr["distance"]], [3]),
+        "getInt64 (none declared)": lambda: fmu_.getInt64([vr["seed"]]),
+        "setBoolean (none declared)": lambda: fmu_.setBoolean([vr["seed"]], [True]),
+        "getString of a Float64": lambda: fmu_.getString([vr["distance"]]),
+        "setFloat64 unknown reference": lambda: fmu_.setFloat64([9999], [1.0]),
+        "setFloat64 too few values": lambda: fmu_.setFloat64([vr["axle_box_acceleration"]], [1.0]),
+        "n_bands = 24": lambda: fmu_.setUInt64([vr["n_bands"]], [24]),
+        "negative band": lambda: instance.set(axle_box_acceleration=[1.0] * 24 + [-2.0]),
+    }
+    statuses = {}
+    for name, call in calls.items():
+        try:
+            call()
+            statuses[name] = 0
+        except FMICallException as error:
+            statuses[name] = int(error.status)
+    instance.initialise()
+    step_refused = instance.step()
+    instance.set(n_bands=25, axle_box_acceleration=[0.0] * 25)
+    step_cleared = instance.step()
+    report = {
+        "statuses": statuses,
+        "step_refused": step_refused,
+        "step_cleared": step_cleared,
+        "outputs": instance.outputs(),
+        "messages": instance.messages,
+    }
+    instance.free()
+    shutil.rmtree(folder)
+    return report
+
+
 def case_cycles(fmu: str, count: str) -> dict:
     """Instantiate/free ``count`` times (every 10th also initialised and stepped); RSS."""
     from fmpy import extract
 
     folder = extract(fmu)
-    Instance(folder, "warm-up").free(terminate=False)
-    warm = Instance(folder, "warm-init")
+    open_instance(folder, "warm-up").free(terminate=False)
+    warm = open_instance(folder, "warm-init")
     warm.initialise()
     warm.step()
     warm.free()
     rss = [_rss()]
     paths = len(sys.path)
     for index in range(int(count)):
-        instance = Instance(folder, f"cycle{index}")
+        instance = open_instance(folder, f"cycle{index}")
         if index % 10 == 0:
             instance.initialise()
             instance.step()
@@ -388,6 +588,8 @@ CASES = {
     "logging_off": case_logging_off,
     "two_builds": case_two_builds,
     "cycles": case_cycles,
+    "fmi2_and_fmi3": case_fmi2_and_fmi3,
+    "bad_calls": case_bad_calls,
     "cosim": case_cosim,
     "ssp": case_ssp,
 }

@@ -1,6 +1,9 @@
-"""RailVib.fmu in the patterns integrators use, each in a fresh process (``tests/fmu_hosts.py``).
+"""RailVib.fmu and RailVib-fmi3.fmu in the patterns integrators use, each in a fresh process.
 
-The FMU is built once, outside this source tree, and every case runs in a fresh Python process
+Both FMUs (FMI 2.0 and FMI 3.0) are built once, outside this source tree, and every case of
+``tests/fmu_hosts.py`` runs for each of them (the tests are parametrised by ``fmi``; libcosim
+and the SSP system are FMI 2.0 only: libcosimpy 0.0.6 runs FMI 1.0/2.0, adding an FMI 3.0
+FMU crashed its process with SIGSEGV when tried) in a fresh Python process
 that does not see this tree (``python -P``, a temporary working directory, no PYTHONPATH), as
 a user's script or tool would: loops of ``simulate_fmu``, instances from several extractions,
 resets, tunable changes, FMU state, libcosim executions, the coupled system as an SSP file,
@@ -9,8 +12,12 @@ Each case's outputs are compared with ``railvib.predict`` of this tree for the s
 parameters (relative 1e-9), and every process must exit with code 0: an abort at exit, after
 all output was written, fails the test too.
 
-``--fmu-repeats N`` (default 2) sets how many fresh processes run the two-extraction case; the
-issue's check is ``pytest tests/test_fmu_hosts.py --fmu-repeats 20``.
+Two cases are new with FMI 3.0: an FMI 2.0 and an FMI 3.0 RailVib alive in one process (every
+output equal, to each other and to railvib), and FMI 3.0 calls a host should not make (each
+refused with a message, none fatal).
+
+``--fmu-repeats N`` (default 2) sets how many fresh processes run the two-extraction case (per
+FMI version); the issue's check is ``pytest tests/test_fmu_hosts.py --fmu-repeats 20``.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip("pythonfmu", reason="the FMU tests need pythonfmu (pip install -e '.[fmu]')")
+pytest.importorskip("pythonfmu3", reason="the FMU tests need pythonfmu3 (pip install -e '.[fmu]')")
 pytest.importorskip("fmpy", reason="the FMU tests need fmpy (pip install -e '.[fmu]')")
 
 from fmu_helpers import (  # noqa: E402
@@ -67,13 +75,22 @@ def _other_build(fmu: Path, destination: Path) -> Path:
     return destination
 
 
+VERSIONS = (2, 3)
+#: The cases that run for both FMI versions.
+BOTH = ("loop", "lifecycle", "state", "logging_off", "cycles")
+#: Instantiate/free cycles per FMI version: the warm-up, then 100 cycles that are measured.
+CYCLES = {2: 200, 3: 300}
+
+
 @pytest.fixture(scope="module")
 def shipped(tmp_path_factory) -> dict[str, Path]:
-    """RailVib.fmu as shipped, the other build, Building.fmu and the coupled system's SSP."""
+    """RailVib.fmu and RailVib-fmi3.fmu as shipped, another build of each, Building.fmu and
+    the coupled system's SSP."""
     import sys
 
     folder = tmp_path_factory.mktemp("shipped")
     fmu = build_fmu(folder / "RailVib.fmu")
+    fmu3 = build_fmu(folder / "RailVib-fmi3.fmu", "--fmi", "3")
     sys.path.insert(0, str(ROOT / "examples" / "building"))
     sys.path.insert(0, str(ROOT / "examples"))
     from build_building_fmu import build as build_building
@@ -83,6 +100,8 @@ def shipped(tmp_path_factory) -> dict[str, Path]:
     return {
         "fmu": fmu,
         "other": _other_build(fmu, folder / "RailVibOther.fmu"),
+        "fmu3": fmu3,
+        "other3": _other_build(fmu3, folder / "RailVibOther-fmi3.fmu"),
         "ssp": write_ssp(folder / "CoupledSystem.ssp", fmu, building),
     }
 
@@ -90,21 +109,22 @@ def shipped(tmp_path_factory) -> dict[str, Path]:
 @pytest.fixture(scope="module")
 def hosts(shipped, tmp_path_factory, request):
     """Every case started at once in the background, one fresh process after the other."""
-    fmu = shipped["fmu"]
     repeats = request.config.getoption("--fmu-repeats")
+    fmus = {2: shipped["fmu"], 3: shipped["fmu3"]}
+    others = {2: shipped["other"], 3: shipped["other3"]}
     jobs = {
-        "loop": [HOSTS, "loop", fmu],
-        "lifecycle": [HOSTS, "lifecycle", fmu],
-        "state": [HOSTS, "state", fmu],
-        "logging_off": [HOSTS, "logging_off", fmu],
-        "two_builds": [HOSTS, "two_builds", fmu, shipped["other"]],
-        "cosim": [HOSTS, "cosim", fmu],
+        "fmi2_and_fmi3": [HOSTS, "fmi2_and_fmi3", fmus[2], fmus[3]],
+        "bad_calls": [HOSTS, "bad_calls", fmus[3]],
+        "cosim": [HOSTS, "cosim", fmus[2]],
         "ssp": [HOSTS, "ssp", shipped["ssp"]],
-        "cycles": [HOSTS, "cycles", fmu, 200],
     }
-    for index in range(repeats):
-        jobs[f"two_extractions_{index}"] = [HOSTS, "two_extractions", fmu]
-    runner = FreshJobs(jobs, tmp_path_factory.mktemp("hosts"))
+    for fmi, fmu in fmus.items():
+        for case in BOTH:
+            jobs[f"{case}_{fmi}"] = [HOSTS, case, fmu, *([CYCLES[fmi]] if case == "cycles" else [])]
+        jobs[f"two_builds_{fmi}"] = [HOSTS, "two_builds", fmu, others[fmi]]
+        for index in range(repeats):
+            jobs[f"two_extractions_{fmi}_{index}"] = [HOSTS, "two_extractions", fmu]
+    runner = FreshJobs(jobs, tmp_path_factory.mktemp("hosts"), workers=2)
     yield runner
     runner.stop()
 
@@ -118,29 +138,33 @@ def _report(hosts, name: str) -> dict:
     return json.loads(completed.stdout.strip().splitlines()[-1])
 
 
-def _assert_equal(outputs: dict, expected: dict, what: str) -> None:
-    """FMU outputs (``v_total[i]``, ``F_dynamic[i]``, ``v_rms``) against a reference."""
-    for name, key in (("v_total", "v_total"), ("F_dynamic", "F_dynamic")):
+def _assert_equal(outputs: dict, expected: dict, what: str, *, rtol: float = RTOL) -> None:
+    """FMU outputs (``v_total[i]``, ``F_dynamic[i]``, ``v_rms``, and any other band output of
+    ``expected``) against a reference."""
+    for name in ("v_total", "F_dynamic", "v_dynamic", "v_static", "f_centre"):
+        if name not in expected or f"{name}[1]" not in outputs:
+            continue
         values = np.array([outputs[f"{name}[{i}]"] for i in range(1, 26)])
-        np.testing.assert_allclose(values, expected[key], rtol=RTOL, err_msg=f"{what}: {name}")
-    assert outputs["v_rms"] == pytest.approx(expected["v_rms"], rel=RTOL), what
+        np.testing.assert_allclose(values, expected[name], rtol=rtol, err_msg=f"{what}: {name}")
+    assert outputs["v_rms"] == pytest.approx(expected["v_rms"], rel=rtol), what
 
 
 def _errors(messages: list[dict]) -> list[str]:
     return [m["message"] for m in messages if m["status"] >= FMI_ERROR]
 
 
-def test_a_loop_of_simulate_fmu_calls_gives_each_speed_its_own_result(hosts):
-    runs = _report(hosts, "loop")["runs"]
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_a_loop_of_simulate_fmu_calls_gives_each_speed_its_own_result(hosts, fmi):
+    runs = _report(hosts, f"loop_{fmi}")["runs"]
     assert [run["last_time"] for run in runs] == [1.0, 1.0, 1.0]  # no early stop
     for run in runs:
         _assert_equal(run["outputs"], reference(train_speed=run["train_speed"]), "loop")
     assert len({run["outputs"]["v_rms"] for run in runs}) == 3
 
 
-@pytest.mark.parametrize("index", [0])
-def test_two_extractions_alive_at_once_step_interleaved(hosts, index):
-    report = _report(hosts, f"two_extractions_{index}")
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_two_extractions_alive_at_once_step_interleaved(hosts, fmi):
+    report = _report(hosts, f"two_extractions_{fmi}_0")
     assert report["statuses"] == [FMI_OK] * 6
     assert not _errors(report["messages"])
     _assert_equal(report["outputs"][0], reference(), "first extraction")
@@ -148,23 +172,25 @@ def test_two_extractions_alive_at_once_step_interleaved(hosts, index):
     _assert_equal(report["outputs"][1], second, "second extraction")
 
 
-def test_every_two_extraction_process_exits_cleanly(hosts, request):
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_every_two_extraction_process_exits_cleanly(hosts, request, fmi):
     """``--fmu-repeats`` fresh processes of the two-extraction case: exit code 0 each."""
     codes = [
-        hosts.result(f"two_extractions_{index}").returncode
+        hosts.result(f"two_extractions_{fmi}_{index}").returncode
         for index in range(request.config.getoption("--fmu-repeats"))
     ]
     assert codes == [0] * len(codes)
 
 
-def test_tunable_change_reset_and_a_new_instance_after_deleting_the_extraction(hosts):
-    report = _report(hosts, "lifecycle")
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_tunable_change_reset_and_a_new_instance_after_deleting_the_extraction(hosts, fmi):
+    report = _report(hosts, f"lifecycle_{fmi}")
     assert report["statuses"] == [FMI_OK] * 4
     assert not _errors(report["messages"])
     expected = [
         reference(),
         reference(train_speed=30.0),
-        reference(axle_load=150e3, distance=20.0),  # after fmi2Reset: fixed ones set again
+        reference(axle_load=150e3, distance=20.0),  # after fmi2Reset/fmi3Reset: fixed ones again
         reference(distance=20.0),  # instantiated after the first extraction was deleted
     ]
     for outputs, wanted, what in zip(
@@ -180,8 +206,9 @@ def _ground_at(t: float, **parameters) -> tuple[float, float]:
     return float(v), float(a)
 
 
-def test_fmu_state_rolls_back_outputs_and_the_signal(hosts):
-    report = _report(hosts, "state")
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_fmu_state_rolls_back_outputs_and_the_signal(hosts, fmi):
+    report = _report(hosts, f"state_{fmi}")
     assert not _errors(report["messages"])
     names = ("v_ground", "a_ground")
     saved, restored = report["at_save"], report["restored"]
@@ -197,8 +224,9 @@ def test_fmu_state_rolls_back_outputs_and_the_signal(hosts):
     assert tuple(after[n] for n in names) == pytest.approx(expected_next, rel=1e-12)
 
 
-def test_errors_reach_the_host_with_logging_off_and_bad_strings_are_refused(hosts):
-    report = _report(hosts, "logging_off")
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_errors_reach_the_host_with_logging_off_and_bad_strings_are_refused(hosts, fmi):
+    report = _report(hosts, f"logging_off_{fmi}")
     quiet = _errors(report["messages"])  # the instance was created with loggingOn = False
     assert any("distance must lie in [1, 200] m, got 500.0" in m for m in quiet)
     assert any("not valid UTF-8" in m and "scenario keeps 'standard'" in m for m in quiet)
@@ -210,8 +238,9 @@ def test_errors_reach_the_host_with_logging_off_and_bad_strings_are_refused(host
     _assert_equal(report["outputs"], reference(), "after the refusal was cleared")
 
 
-def test_two_different_builds_each_run_their_own_code(hosts):
-    report = _report(hosts, "two_builds")
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_two_different_builds_each_run_their_own_code(hosts, fmi):
+    report = _report(hosts, f"two_builds_{fmi}")
     assert report["statuses"] == [FMI_OK, FMI_OK]
     versions = sorted(entry["railvib"] for entry in report["builds"].values())
     assert versions == sorted([railvib.__version__, OTHER_VERSION])
@@ -255,16 +284,58 @@ def test_the_coupled_system_as_ssp_gives_one_floor_response_in_fmpy_and_libcosim
     np.testing.assert_allclose(cosim_run["v_floor"], floor, rtol=1e-9, atol=1e-15)
 
 
-def test_instantiate_free_cycles_keep_memory_bounded(hosts):
-    """200 cycles (every 10th initialised and stepped): after 100, below 10 kB per cycle.
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_instantiate_free_cycles_keep_memory_bounded(hosts, fmi):
+    """Instantiate/free cycles (every 10th initialised and stepped): over the last 100, below
+    10 kB per cycle.
 
-    The first hundred cycles warm up the interpreter's and fmpy's allocations (about 4 MB);
-    after them RSS grew 1.7 kB per cycle when measured (pythonfmu's wrapper leaks a few small
-    objects per instantiate), against 40-50 kB per cycle before each build loaded its slave
-    once (issue 11).
+    The first cycles warm up the interpreter's and fmpy's allocations: about 4 MB over 100
+    cycles for FMI 2.0, after which RSS grew 1.7 kB per cycle when measured (pythonfmu's
+    wrapper leaks a few small objects per instantiate), against 40-50 kB per cycle before each
+    build loaded its slave once (issue 11); for FMI 3.0 the warm-up lasts about 120 cycles
+    (10-50 kB per cycle), after which RSS grew 0.1 kB per cycle over 600 cycles when measured.
     """
-    report = _report(hosts, "cycles")
+    report = _report(hosts, f"cycles_{fmi}")
     rss = np.array(report["rss"], dtype=float)  # after every 10th cycle
-    growth = rss[-1] - rss[9]
-    assert growth < 100 * 10e3, f"RSS grew by {growth / 1e3:.0f} kB over cycles 100-200"
+    growth = rss[-1] - rss[-11]
+    last = f"{CYCLES[fmi] - 100}-{CYCLES[fmi]}"
+    assert growth < 100 * 10e3, f"RSS grew by {growth / 1e3:.0f} kB over cycles {last}"
     assert report["sys_path_growth"] == 0
+
+
+def test_an_fmi2_and_an_fmi3_railvib_in_one_process_give_the_same_outputs(hosts):
+    """Every output (bands, v_ground, a_ground, the assessment) of the two, alive at once in
+    one process with the passage on: equal to each other and to railvib to 1e-12."""
+    report = _report(hosts, "fmi2_and_fmi3")
+    assert report["statuses"] == [FMI_OK] * 6
+    assert report["builds"] == ["pythonfmu", "pythonfmu3"]  # each loaded its own code
+    assert not _errors(report["messages"][0]) and not _errors(report["messages"][1])
+    values = {"passage_start": -1.0, "distance": 15.0}
+    expected = reference(distance=15.0)
+    for step, (two, three) in enumerate(zip(*report["outputs"], strict=True), start=1):
+        assert two.keys() == three.keys()
+        for name in two:
+            assert three[name] == pytest.approx(two[name], rel=1e-12, abs=0.0), (step, name)
+        _assert_equal(three, expected, "FMI 3", rtol=1e-12)
+        v, a = _ground_at(0.05 * step, **values)
+        assert (three["v_ground"], three["a_ground"]) == pytest.approx((v, a), rel=1e-12)
+
+
+def test_fmi3_calls_a_host_should_not_make_are_refused_not_fatal(hosts):
+    report = _report(hosts, "bad_calls")  # the process went on after each: exit code 0
+    assert report["statuses"] == dict.fromkeys(report["statuses"], FMI_OK)  # none fatal
+    errors = _errors(report["messages"])  # with loggingOn = False
+    for fragment in (
+        "fmi3SetFloat64 on value reference",
+        "(scenario, String); ignored",
+        "fmi3GetInt64 on value reference",
+        "fmi3SetBoolean on value reference",
+        "(unknown); ignored",
+        "fmi3SetFloat64: 1 values for 25; ignored",
+        "n_bands = 24 refused",
+        "axle_box_acceleration[25] must lie in [0, 10000] m/s2, got -2.0",
+    ):
+        assert any(fragment in message for message in errors), (fragment, errors)
+    assert report["step_refused"] == FMI_DISCARD  # n_bands and the band still refused
+    assert report["step_cleared"] == FMI_OK
+    _assert_equal(report["outputs"], reference(), "after the refusals were cleared")

@@ -1,7 +1,9 @@
-"""The defect of pythonfmu 0.7.0's wrapper at exit, and that the FMU's workaround removes it.
+"""The defect of pythonfmu 0.7.0's and pythonfmu3 0.3.4's wrappers at exit, and that the FMUs'
+workaround removes it.
 
-A minimal reproducer without railvib, numpy or scipy: ``tests/pythonfmu_exit/tiny_slave.py``,
-a pythonfmu slave with one output, is built twice, without and with the workaround
+A minimal reproducer without railvib, numpy or scipy: ``tests/pythonfmu_exit/tiny_slave.py``
+(``tiny3_slave.py`` for pythonfmu3: the same static ``pyState`` and unload destructor), a
+slave with one output, is built twice, without and with the workaround
 (``fmu_src/railvib_fmu_host.py``: ``finalise_before_unloading``), and each build is
 instantiated from two extraction folders by fmpy in a fresh process under valgrind. Without
 the workaround, valgrind reports the wrapper's ``finalizePythonInterpreter`` (run by
@@ -23,20 +25,26 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("pythonfmu", reason="needs pythonfmu (pip install -e '.[fmu]')")
+pytest.importorskip("pythonfmu3", reason="needs pythonfmu3 (pip install -e '.[fmu]')")
 pytest.importorskip("fmpy", reason="needs fmpy (pip install -e '.[fmu]')")
 
 HERE = Path(__file__).resolve().parent / "pythonfmu_exit"
 WORKAROUND = HERE.parent.parent / "fmu_src" / "railvib_fmu_host.py"
 
 
-def _build(destination: Path, *, guarded: bool) -> Path:
+#: The builder package and the tiny slave of each FMI version.
+TINY = {2: ("pythonfmu", "tiny_slave.py"), 3: ("pythonfmu3", "tiny3_slave.py")}
+
+
+def _build(destination: Path, *, guarded: bool, fmi: int = 2) -> Path:
     destination.mkdir(parents=True)
     files = [WORKAROUND] if guarded else []
+    package, script = TINY[fmi]
     command = [
         sys.executable,
         "-c",
-        "from pythonfmu.builder import FmuBuilder; "
-        f"FmuBuilder.build_FMU({str(HERE / 'tiny_slave.py')!r}, dest={str(destination)!r}, "
+        f"from {package}.builder import FmuBuilder; "
+        f"FmuBuilder.build_FMU({str(HERE / script)!r}, dest={str(destination)!r}, "
         f"project_files={[str(f) for f in files]!r})",
     ]
     subprocess.run(command, check=True, capture_output=True, text=True, cwd=destination)
@@ -80,10 +88,11 @@ def _records(log: Path) -> list[str]:
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-def test_the_workaround_removes_the_wrappers_use_after_free_at_exit(tmp_path):
+@pytest.mark.parametrize("fmi", (2, 3), ids=("pythonfmu", "pythonfmu3"))
+def test_the_workaround_removes_the_wrappers_use_after_free_at_exit(tmp_path, fmi):
     builds = {
-        "plain": _build(tmp_path / "plain", guarded=False),
-        "guarded": _build(tmp_path / "guarded", guarded=True),
+        "plain": _build(tmp_path / "plain", guarded=False, fmi=fmi),
+        "guarded": _build(tmp_path / "guarded", guarded=True, fmi=fmi),
     }
     logs = {name: tmp_path / f"{name}.valgrind.log" for name in builds}
     with ThreadPoolExecutor(2) as pool:
