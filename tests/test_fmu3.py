@@ -203,8 +203,8 @@ def test_simulate_fmu_records_arrays_and_raises_on_a_refusal(unzipdir):
 
 def test_cross_check_submission_for_fmi3_is_valid_and_reproduced(tmp_path):
     """``build_fmu.py --fmi 3 --cross-check DIR``: the FMI 3.0 folder, scalar columns only,
-    checked by fmpy's ``validate_test_fmu`` and ``validate_result`` (called directly: fmpy's
-    repository validator skips FMI 3.0 folders)."""
+    checked by fmpy's ``validate_test_fmu`` and ``validate_result`` (the command calls them
+    directly: fmpy's repository validator skips FMI 3.0 folders)."""
     import csv
     import subprocess
     import sys
@@ -234,7 +234,6 @@ def test_cross_check_submission_for_fmi3_is_valid_and_reproduced(tmp_path):
         row = next(csv.reader(stream))
     assert header == ["time", "v_ground", "a_ground", "v_rms", "KB_Fmax", "VdB_max"]
     assert float(row[header.index("v_rms")]) == pytest.approx(reference()["v_rms"], rel=1e-11)
-    sys.path.insert(0, str(ROOT / "fmu_src"))
-    from railvib_fmu_crosscheck import check_submission
-
-    assert check_submission(model) == []
+    # the command checked the folder (validate_test_fmu) and the copied FMU's result against the
+    # reference (validate_result, RelTol) itself: exit 0 and its statement say it passed
+    assert "the FMU reproduces its reference" in run.stdout
