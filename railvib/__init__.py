@@ -14,6 +14,7 @@ All quantities are SI (m, s, N, kg, Hz for frequencies); complex results use exp
 """
 
 from .analyses import assess
+from .analyses.fit import fit_soil
 from .analyses.sweep import SweepResult, sweep
 from .base.memo import cache_info, clear_caches
 from .base.validate import ArgumentError
@@ -68,6 +69,7 @@ __all__ = [
     "ballast_track",
     "cache_info",
     "clear_caches",
+    "fit_soil",
     "force_transfer",
     "list_models",
     "load_scenario",

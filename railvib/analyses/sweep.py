@@ -38,7 +38,7 @@ import math
 import os
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -47,8 +47,9 @@ from ..base.validate import check_int
 from ..engine.case import check_distances, check_fmu_argument, check_speed
 from ..engine.options import OPTION, SWEEP_AXES
 from ..engine.predict import predict
-from ..io.models import load_scenario
+from ..io.models import load_scenario, load_soil, soil_path
 from ..physics.passage import BandGrid
+from ..physics.soil import HalfSpace, LayeredSoil
 
 #: Band columns of the tidy table: (CSV name, Prediction attribute), as ``predict --format csv``.
 COLUMNS = (
@@ -193,6 +194,7 @@ def sweep(
     scheduler: str | None = None,
     fmu: str | os.PathLike | None = None,
     progress: bool | Callable[[int, int], None] = False,
+    soil: object = None,
 ) -> SweepResult:
     """Run the Cartesian product of predictions (speed × distance × scatter) on Dask.
 
@@ -218,6 +220,10 @@ def sweep(
         Run the cases through this FMU (fmpy on the workers) instead of railvib.predict.
     progress : bool or callable
         True: a progress bar on stderr; a callable gets (cases done, cases in all).
+    soil : str, path, HalfSpace or LayeredSoil, optional
+        The soil instead of the scenario's: a name in ``models/soils``, the path of a soil file
+        (e.g. from ``railvib fit-soil``) or a soil object (not with ``fmu``, whose String
+        parameter ``soil`` takes the name, or the file's absolute path).
 
     Returns
     -------
@@ -239,6 +245,7 @@ def sweep(
         seed=seed,
         points_per_band=points_per_band,
         fmu=fmu,
+        soil=soil,
     )
     if workers is not None and scheduler is not None:
         raise ValueError("give either workers (a local cluster) or scheduler, not both")
@@ -284,12 +291,33 @@ def _values(name: str, value: object) -> tuple[float, ...]:
     return tuple(float(v) for v in array)
 
 
+def _soil(soil: object, fmu: object) -> tuple[object, str]:
+    """The sweep's soil (None: the scenario's) and the FMU's ``soil`` parameter for it."""
+    if soil is None:
+        return None, ""
+    if isinstance(soil, HalfSpace | LayeredSoil):
+        if fmu is not None:
+            raise ValueError(
+                "an FMU sweep takes the soil as a name in models/soils or the path of a soil "
+                f"file (the FMU's String parameter soil), got a {type(soil).__name__} object"
+            )
+        return soil, ""
+    if not isinstance(soil, str | os.PathLike) or not str(soil):
+        raise ValueError(f"soil must be a soil name, a soil file's path or a soil, got {soil!r}")
+    path = soil_path(soil)
+    named = isinstance(soil, str) and path.stem == soil and path.parent.name == "soils"
+    return load_soil(soil), str(soil) if named else str(path.resolve())
+
+
 def _plan(*, scenario, speed, distance, stiffness_scatter, method, realisations, seed,
-          points_per_band, fmu) -> _Plan:  # fmt: skip
+          points_per_band, fmu, soil=None) -> _Plan:  # fmt: skip
 
     if not isinstance(scenario, str):
         raise ValueError(f"scenario must be the name of a scenario, got {scenario!r}")
     loaded = load_scenario(scenario)
+    soil, soil_parameter = _soil(soil, fmu)
+    if soil is not None:
+        loaded = replace(loaded, soil=soil)
     given = {"speed": speed, "distance": distance, "stiffness_scatter": stiffness_scatter}
     speeds, distances, scatters = (
         tuple(_axis_value(name, value, loaded.soil) for value in _values(name, given[name]))
@@ -317,6 +345,8 @@ def _plan(*, scenario, speed, distance, stiffness_scatter, method, realisations,
         "realisations": realisations,
         "seed": seed,
         "points_per_band": points_per_band,
+        "soil": soil,
+        "soil_parameter": soil_parameter,
     }
     return _Plan(
         scenario=scenario,
@@ -486,6 +516,7 @@ def _evaluate(speed: float, distance: float, scatter: float, settings: dict) -> 
 
     prediction = predict(
         scenario=load_scenario(settings["scenario"]),
+        soil=settings.get("soil"),
         speed=speed,
         stiffness_scatter=scatter,
         distance=distance,

@@ -90,6 +90,7 @@ def prepare(client, path: Path, settings: dict):
         "scenario": settings["scenario"],
         "realisations": settings["realisations"] if settings["method"] == "monte-carlo" else 0,
         "seed": settings["seed"],
+        "soil": settings.get("soil_parameter", ""),
     }
     return run_fmu_cases, arguments
 
@@ -122,6 +123,7 @@ def _simulate(plugin: FmuPlugin, speed, distance, scatter, arguments) -> dict:
             realisations=arguments["realisations"],
             seed=arguments["seed"],
             scenario=arguments["scenario"],
+            **({"soil": arguments["soil"]} if arguments.get("soil") else {}),
         )
         status = slave.step(1e-3)
         errors = slave.errors()

@@ -338,13 +338,15 @@ def load_track(name: str) -> Track:
     return _track(_read(path), path)
 
 
-def load_soil(name: str) -> HalfSpace | LayeredSoil:
-    """Load the soil ``models/soils/<name>.toml``.
+def load_soil(name: str | os.PathLike) -> HalfSpace | LayeredSoil:
+    """Load the soil ``models/soils/<name>.toml``, or a soil file by its path.
 
     Parameters
     ----------
-    name : str
-        Name of the soil set, e.g. ``"homogeneous_200"`` or ``"site_w"``.
+    name : str or os.PathLike
+        Name of the soil set, e.g. ``"homogeneous_200"`` or ``"site_w"``; or the path of a
+        soil file in the same format (a ``pathlib.Path``, or a string ending in ``.toml`` or
+        holding a folder separator), e.g. the ``site.toml`` that ``railvib fit-soil`` writes.
 
     Returns
     -------
@@ -356,8 +358,20 @@ def load_soil(name: str) -> HalfSpace | LayeredSoil:
     ValueError
         For an unknown name or a bad file (file, key and problem named).
     """
-    path = _model_path("soils", name)
+    path = soil_path(name)
     return _soil(_read(path), path)
+
+
+def soil_path(name: str | os.PathLike) -> Path:
+    """The file of soil ``name``: a path (see :func:`load_soil`) or a name in models/soils."""
+    if isinstance(name, os.PathLike) or (
+        isinstance(name, str) and (name.endswith(".toml") or "/" in name or os.sep in name)
+    ):
+        path = Path(name)
+        if not path.is_file():
+            raise ValueError(f"soil file {str(path)!r} does not exist")
+        return path
+    return _model_path("soils", name)
 
 
 def load_vehicle(name: str) -> Vehicle:

@@ -6,6 +6,7 @@ packages, and writing an output file atomically.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import math
 import os
@@ -14,8 +15,10 @@ from pathlib import Path
 from ..base.files import write_text_atomically
 from ..engine.case import check_speed
 from ..engine.options import OPTION
+from ..io.models import load_soil
 
 __all__ = [
+    "add_soil",
     "add_option",
     "add_speed",
     "case_options",
@@ -27,6 +30,7 @@ __all__ = [
     "missing_extra",
     "require",
     "train_speed",
+    "with_soil",
     "write_atomically",
 ]
 
@@ -61,6 +65,23 @@ def train_speed(args: argparse.Namespace, scenario) -> float:
             1.0 / 3.6
         )
     return scenario.speeds[-1] if scenario.speeds else 160 / 3.6
+
+
+def add_soil(parser: argparse.ArgumentParser) -> None:
+    """``--soil NAME|PATH``: a soil of models/soils or a soil file instead of the scenario's."""
+    parser.add_argument(
+        "--soil",
+        metavar="NAME|PATH",
+        help="soil instead of the scenario's: a name in models/soils or the path of a soil file "
+        "(e.g. the site.toml of railvib fit-soil)",
+    )
+
+
+def with_soil(scenario, soil: str | None):
+    """``scenario`` with the soil ``--soil`` names (unchanged without one)."""
+    if soil is None:
+        return scenario
+    return dataclasses.replace(scenario, soil=load_soil(soil))
 
 
 def check_plot_path(path: Path) -> None:

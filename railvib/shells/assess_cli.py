@@ -24,12 +24,14 @@ from ..engine.case import check_distances, check_sampling_rate, check_scatter
 from ..io.models import load_scenario
 from .arguments import (
     add_option,
+    add_soil,
     add_speed,
     check_plot_path,
     check_writable,
     finite,
     integer,
     train_speed,
+    with_soil,
     write_atomically,
 )
 from .plotting import new_figure, save_figure
@@ -51,6 +53,7 @@ def add_parser(commands) -> None:
         "(v_w,95 against the vibration classes).",
     )
     p.add_argument("--scenario", default="standard", help="model set in models/scenarios")
+    add_soil(p)
     add_speed(p)
     add_option(p, "distance", default=30.0)
     add_option(p, "stiffness_scatter")
@@ -108,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     ``railvib.shells.cli.main``)."""
 
     _check(args)
-    scenario = load_scenario(args.scenario)
+    scenario = with_soil(load_scenario(args.scenario), args.soil)
     speed = train_speed(args, scenario)
     result = passage_assessment(
         scenario=scenario,

@@ -29,6 +29,7 @@ from ..physics.bands import BandGrid, nominal_centres
 from .arguments import (
     OPTIONAL_PACKAGES,
     add_option,
+    add_soil,
     add_speed,
     case_options,
     check_plot_path,
@@ -37,11 +38,14 @@ from .arguments import (
     missing_extra,
     require,
     train_speed,
+    with_soil,
     write_atomically,
 )
 from .assess_cli import add_parser as _add_assess_parser
 from .assess_cli import run as _assess
 from .figures import figure_names, reproduce
+from .fit_cli import add_parser as _add_fit_parser
+from .fit_cli import run as _fit
 from .plotting import new_figure, plot_band_spectrum, save_figure, third_octave_axes
 from .sweep_cli import add_parser as add_sweep
 from .sweep_cli import run as run_sweep
@@ -71,6 +75,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_assess_parser(commands)
 
     add_sweep(commands)
+    _add_fit_parser(commands)
     return parser
 
 
@@ -83,6 +88,7 @@ def _add_predict_parser(commands) -> None:
         "(velocities in m/s, dynamic axle load in N).",
     )
     predict.add_argument("--scenario", default="standard", help="model set in models/scenarios")
+    add_soil(predict)
     add_speed(predict, default="the scenario's highest")
     add_option(predict, "stiffness_scatter")
     add_option(
@@ -162,6 +168,8 @@ def main(argv: list[str] | None = None) -> int:
             return _assess(args)
         if args.command == "sweep":
             return run_sweep(args)
+        if args.command == "fit-soil":
+            return _fit(args)
         return _figures(args)
     except ArgumentError as error:
         print(f"railvib: error: {_option_message(error, args)}", file=sys.stderr)
@@ -207,7 +215,7 @@ def _check_arguments(args: argparse.Namespace) -> None:
 def _predict(args: argparse.Namespace) -> int:
 
     _check_arguments(args)
-    scenario = load_scenario(args.scenario)
+    scenario = with_soil(load_scenario(args.scenario), args.soil)
     speed = train_speed(args, scenario)
     distances = args.distance if args.distance else list(scenario.distances)
     case = prediction_case(

@@ -23,12 +23,14 @@ from ..engine.case import check_speed
 from ..io.models import load_scenario
 from .arguments import (
     add_option,
+    add_soil,
     add_speed,
     check_plot_path,
     check_writable,
     finite,
     integer,
     require,
+    with_soil,
     write_atomically,
 )
 from .plotting import new_figure, save_figure
@@ -53,6 +55,7 @@ def add_parser(commands) -> None:
         "Dask cluster (local worker processes by default); tidy CSV, optional NetCDF and plot.",
     )
     sweep.add_argument("--scenario", default="standard", help="model set in models/scenarios")
+    add_soil(sweep)
     add_speed(sweep, nargs="+")
     add_option(sweep, "distance", nargs="+", default=None, help="distances from the track, m, > 0 "
                "(default: the scenario's)")  # fmt: skip
@@ -95,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         check_plot_path(args.plot)
         if args.fmu is not None and args.plot_quantity in ("v_quasi_static", "v_scattered"):
             raise ValueError(f"--plot-quantity {args.plot_quantity} is not an FMU output")
-    scenario = load_scenario(args.scenario)
+    scenario = with_soil(load_scenario(args.scenario), args.soil)
     speeds = _speeds(args, scenario)
     distances = args.distance if args.distance else list(scenario.distances)
     result = sweep(
@@ -111,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         fmu=args.fmu,
         progress=not args.no_progress,
+        soil=args.soil,
     )
     if args.plot is not None and args.plot_band is not None:
         _band_index(result, args.plot_band)  # refuse an unknown band before writing anything

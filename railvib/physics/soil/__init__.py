@@ -76,17 +76,29 @@ Where the model and the paper's words differ
 """
 
 from ._cache import TransferCache, transfer_cache
+from ._grid import (
+    GRID_QUADRATURE,
+    GridQuadrature,
+    PointLoadIntegrals,
+    point_load_grid,
+    point_load_integrals,
+)
 from ._points import point_transfer_table
 from ._settings import DEFAULT_QUADRATURE, Quadrature
 from ._soils import HalfSpace, Layer, LayeredSoil
 
 __all__ = [
     "DEFAULT_QUADRATURE",
+    "GRID_QUADRATURE",
+    "GridQuadrature",
     "HalfSpace",
     "Layer",
     "LayeredSoil",
+    "PointLoadIntegrals",
     "Quadrature",
     "TransferCache",
+    "point_load_grid",
+    "point_load_integrals",
     "point_transfer_table",
     "transfer_cache",
 ]
