@@ -53,8 +53,10 @@ outputs keep their last valid values, and are 0 before the first successful pred
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -94,10 +96,19 @@ from railvib.engine.case import check_fmu_argument, check_scenario_name, fmu_cas
 from railvib.engine.excitation import roughness_spectrum
 from railvib.engine.predict import predict_case
 from railvib.engine.signal import passage_signal_case
-from railvib.io.models import ENVIRONMENT_VARIABLE, list_models, load_scenario, using_models
+from railvib.io.models import (
+    ENVIRONMENT_VARIABLE,
+    list_models,
+    load_scenario,
+    load_soil,
+    using_models,
+)
 from railvib.physics.bands import band_centres
 
 _TYPES = {"Real": Real, "Integer": Integer, "String": String}
+
+#: What a soil name in models/soils looks like (anything else must be an absolute path).
+_SOIL_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")
 
 #: Version of the serialised FMU state (``_fmu_state_to_bytes``).
 STATE_FORMAT = 1
@@ -277,6 +288,7 @@ class RailVib(_Logging, Fmi2Slave):
         self._models = models_folder(self.resources)
         self._scenarios = load_scenarios(self._models)
         self._roughness = {"paper": "paper"}  # unevenness value -> what predict takes
+        self._soils = {"": None}  # soil value -> the soil (None: the scenario's)
 
         self._values = {parameter.name: parameter.start for parameter in PARAMETERS}
         self._refused: dict[str, str] = {}
@@ -454,12 +466,16 @@ class RailVib(_Logging, Fmi2Slave):
         """
         if parameter.kind != "String":
             return check_fmu_argument(parameter.argument, value, name=parameter.name)
+        if parameter.name == "soil" and value == "":
+            return value  # the scenario's soil
         _check_string(parameter.name, value)
         if parameter.name == "scenario":
             check_scenario_name(value, self._scenarios)
             self._scenario(value)
         elif parameter.name == "unevenness":
             self._read_unevenness(value)
+        elif parameter.name == "soil":
+            self._soil(value)
         return value
 
     def _refuse(self, name: str, reason: str) -> None:
@@ -507,6 +523,24 @@ class RailVib(_Logging, Fmi2Slave):
         except (ValueError, OSError) as error:
             raise ValueError(f"unevenness = {value!r} refused: {error}") from None
         self._roughness[value] = spectrum
+
+    def _soil(self, value: str):
+        """The soil ``value`` names (None: the scenario's), read when first set (the file may not
+        outlive the instance); ValueError naming the value if it cannot be read."""
+        if value not in self._soils:
+            if not (Path(value).is_absolute() or _SOIL_NAME.fullmatch(value)):
+                raise ValueError(
+                    f"soil = {value!r} refused: must be a name in models/soils or the absolute "
+                    "path of a soil file"
+                )
+            try:
+                with using_models(self._models):
+                    self._soils[value] = load_soil(
+                        Path(value) if Path(value).is_absolute() else value
+                    )
+            except (ValueError, OSError) as error:
+                raise ValueError(f"soil = {value!r} refused: {error}") from None
+        return self._soils[value]
 
     def _key(self) -> tuple:
         return tuple(self._values[name] for name in PREDICTION_PARAMETERS)
@@ -588,8 +622,10 @@ class RailVib(_Logging, Fmi2Slave):
         if self._case_of is not None and self._case_of[0] == key:
             return self._case_of[1]
         values = self._values
+        scenario = self._scenario(values["scenario"])
+        soil = self._soil(values["soil"])
         case = fmu_case(
-            scenario=self._scenario(values["scenario"]),
+            scenario=scenario if soil is None else dataclasses.replace(scenario, soil=soil),
             **{parameter.argument: values[parameter.name] for parameter in CASE_NUMBERS},
             unevenness=self._roughness[values["unevenness"]],
             axle_box_acceleration=self._axle_box(),

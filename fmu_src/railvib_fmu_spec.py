@@ -200,6 +200,20 @@ PARAMETERS += (
     ),
 )
 
+#: The site's soil (issue 21): a soil of models/soils or a soil file, e.g. one fitted to measured
+#: transfer functions by ``railvib fit-soil``; "" = the scenario's own soil.
+PARAMETERS += (
+    Parameter(
+        "soil",
+        "String",
+        "",
+        "Soil instead of the scenario's: a name in the FMU's models/soils ('site_w'), or the "
+        "absolute path of a soil TOML file (e.g. the site.toml of railvib fit-soil); empty = "
+        "the scenario's soil",
+        argument="soil",
+    ),
+)
+
 PARAMETER = {parameter.name: parameter for parameter in PARAMETERS}
 #: The numeric parameters that are arguments of the case layer's ``fmu_case`` one to one.
 CASE_NUMBERS = tuple(

@@ -86,6 +86,12 @@ def add_parser(commands) -> None:
     )
     fit.add_argument("--seed", type=integer, default=1, help="seed of the search (default 1)")
     fit.add_argument("--restarts", type=integer, default=3, help="restarts, 1-20 (default 3)")
+    fit.add_argument(
+        "--generations",
+        type=integer,
+        default=40,
+        help="generations per restart, 5-1000 (default 40)",
+    )
     engine = fit.add_mutually_exclusive_group()
     engine.add_argument("--workers", type=integer, help="local Dask worker processes (default 1)")
     engine.add_argument("--scheduler", help="address of an existing Dask scheduler")
@@ -143,6 +149,7 @@ def run(args: argparse.Namespace) -> int:
         dispersion=dispersion,
         dispersion_weight=args.dispersion_weight,
         restarts=args.restarts,
+        generations=args.generations,
         progress=not args.no_progress,
     )
     if args.plot is not None:

@@ -26,9 +26,9 @@ GENERATIONS = 40
 #: Relative step of the finite-difference Jacobian in the unit cube.
 JACOBIAN_STEP = 0.01
 #: Random models drawn in the linearised χ² ellipsoid for the ensemble.
-ENSEMBLE_DRAWS = 64
+ENSEMBLE_DRAWS = 48
 #: Line-search factors along each parameter's extreme direction of the ellipsoid.
-LINE_FACTORS = (0.5, 1.0, 1.5, 2.2, 3.2)
+LINE_FACTORS = (0.7, 1.0, 1.5, 2.5)
 
 
 class Evaluator:
@@ -202,7 +202,7 @@ def region(
     free: int,
 ) -> tuple[list, list]:
     """Models about the best one, for the χ² region: along each parameter's extreme direction
-    of the linearised Δχ² ellipsoid (5 factors each way) and ``ENSEMBLE_DRAWS`` random points
+    of the linearised Δχ² ellipsoid (4 factors each way) and ``ENSEMBLE_DRAWS`` random points
     inside 1.3 times that ellipsoid. Returns (points, their scores)."""
     delta = delta_chi2(free)
     normal = jacobian.T @ jacobian
