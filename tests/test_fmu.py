@@ -58,6 +58,7 @@ COSIM_STEP_NS = 100_000_000  # 0.1 s: libcosim counts integer nanoseconds
 SIGNAL_PARAMETERS = {"passage_start"}
 # measured excitation (issue 15), checked in the block at the end
 EXCITATION_PARAMETERS = {"unevenness"} | {f"axle_box_acceleration[{i}]" for i in range(1, 26)}
+SITE_PARAMETERS = {"soil"}  # issue 21
 SIGNAL_OUTPUTS = {"v_ground": "m/s", "a_ground": "m/s2"}
 # ... and the assessment of that passage (issue 14)
 SIGNAL_OUTPUTS |= {"KB_F": "1", "KB_Fmax": "1", "VdB_max": "dB"}
@@ -84,6 +85,8 @@ def fresh(fmu, unzipdir, tmp_path_factory):
         "until2_ns": 10 * COSIM_STEP_NS,
     }
     cosim_bad = {"initial": {"train_speed": 150.0}, "step_ns": COSIM_STEP_NS, "until_ns": 5e8}
+    folder = tmp_path_factory.mktemp("fresh")
+    site = _write_site_soil(folder / "site.toml")
     jobs = FreshJobs(
         {
             "bundle": runner_arguments(fmu, {}),
@@ -91,8 +94,9 @@ def fresh(fmu, unzipdir, tmp_path_factory):
             "early": runner_arguments(fmu, {"train_speed": 150.0}),
             "cycles": [HELPERS, "cycles", unzipdir, 200],
             "cosim_bad": [HELPERS, "cosim", fmu, json.dumps(cosim_bad)],
+            "site_soil": runner_arguments(fmu, {"soil": str(site.resolve())}),
         },
-        tmp_path_factory.mktemp("fresh"),
+        folder,
     )
     yield jobs
     jobs.stop()
@@ -154,7 +158,7 @@ def test_model_description_is_valid_and_complete(fmu, model_description, fresh):
         "seed": ("fixed", None, 0, 2**31 - 1),
     }
     parameters = {v.name for v in md.modelVariables if v.causality == "parameter"}
-    assert parameters == set(expected) | SIGNAL_PARAMETERS | EXCITATION_PARAMETERS
+    assert parameters == set(expected) | SIGNAL_PARAMETERS | EXCITATION_PARAMETERS | SITE_PARAMETERS
     for name, (variability, unit, low, high) in expected.items():
         variable = variables[name]
         assert variable.variability == variability, name
@@ -740,6 +744,65 @@ def test_bad_unevenness_is_refused(slave):
     slave.set(unevenness="no_such_spectrum")
     assert "unevenness = 'no_such_spectrum' refused" in slave.errors()[-1]
     assert "'iso3095'" in slave.errors()[-1]
+    slave.initialise()
+    assert slave.step() == FMI_DISCARD
+
+
+# ----------------------------------------------------------------------------------------------
+# The site's soil: a soil of models/soils or a soil file (issue 21)
+# ----------------------------------------------------------------------------------------------
+
+SITE_SOIL = railvib.LayeredSoil(
+    layers=(railvib.Layer(thickness=6.5, shear_wave_velocity=210.0, damping=0.03),),
+    halfspace=railvib.HalfSpace(shear_wave_velocity=650.0, density=2250.0),
+)
+
+
+def _write_site_soil(path: Path) -> Path:
+    """A soil file as ``railvib fit-soil --output`` writes it."""
+    from railvib.io.soil_toml import soil_toml
+
+    path.write_text(soil_toml(SITE_SOIL, "a fitted site"), encoding="utf-8")
+    return path
+
+
+def test_soil_parameter_in_model_description(model_description):
+    (soil,) = [v for v in model_description.modelVariables if v.name == "soil"]
+    assert (soil.type, soil.causality, soil.variability) == ("String", "parameter", "fixed")
+    assert soil.start in ("", None)
+
+
+def test_soil_parameter_by_name_equals_predict_with_that_soil(slave):
+    slave.set(soil="site_w")
+    slave.initialise()
+    assert slave.step() == FMI_OK
+    wanted = _predict_with(soil=railvib.load_soil("site_w"))
+    assert_outputs_equal(outputs(slave), wanted, rtol=1e-9)
+    assert not np.allclose(wanted["v_total"], _predict_with()["v_total"], rtol=0.05)
+
+
+def test_soil_file_in_a_fresh_process_equals_predict(fresh):
+    """The shipped FMU, in a fresh host process, with an absolute path to a soil file."""
+    completed = fresh.result("site_soil")
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    report = fresh.json("site_soil")
+    assert report["error"] is None, report["error"]
+    assert report["complete"]
+    assert_outputs_equal(report["outputs"], _predict_with(soil=SITE_SOIL), rtol=1e-10)
+
+
+@pytest.mark.parametrize(
+    "value, fragment",
+    [
+        ("no_such_soil", "unknown soil 'no_such_soil'"),
+        ("site.toml", "must be a name in models/soils or the absolute path of a soil file"),
+        ("/no/such/site.toml", "does not exist"),
+    ],
+)
+def test_bad_soil_is_refused(slave, value, fragment):
+    slave.set(soil=value)
+    assert f"soil = {value!r} refused" in slave.errors()[-1]
+    assert fragment in slave.errors()[-1]
     slave.initialise()
     assert slave.step() == FMI_DISCARD
 
