@@ -20,12 +20,12 @@ distributed = pytest.importorskip("distributed")
 
 import railvib  # noqa: E402
 from railvib.analyses.sweep import COLUMNS, FMU_COLUMNS, LOAD_COLUMN  # noqa: E402
-from railvib.io.models import load_scenario  # noqa: E402
+from railvib.io.models import load_scenario, load_soil  # noqa: E402
 from railvib.physics.passage import BandGrid  # noqa: E402
 from railvib.shells.cli import main  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from fmu_helpers import build_fmu  # noqa: E402
+from fmu_helpers import ROOT, build_fmu  # noqa: E402
 
 SPEEDS = (30.0, 40.0)  # m/s
 DISTANCES = (8.0, 15.0)  # m
@@ -267,6 +267,21 @@ def test_fmu_sweep_equals_the_library(tmp_path):
         assert_case_equal(result, case, direct(case, points=16), [*FMU_COLUMNS, LOAD_COLUMN])
     # the worker's one extraction folder is removed when the worker closes
     assert set(Path(tempfile.gettempdir()).glob("railvib-fmu-*")) <= folders
+    # soil= sets the FMU's String parameter soil (issue 21): a name, or a file's absolute path
+    site = tmp_path / "site.toml"
+    site.write_text((ROOT / "models" / "soils" / "site_w.toml").read_text(), encoding="utf-8")
+    for soil in ("site_w", site):
+        sited = railvib.sweep(scenario="standard", speed=SPEEDS[:1], distance=DISTANCES[:1],
+                              workers=1, fmu=fmu, soil=soil)  # fmt: skip
+        assert not sited.failures, sited.failures
+        (case,) = sited.cases
+        wanted = railvib.predict(scenario=load_scenario("standard"), soil=load_soil("site_w"),
+                                 speed=case.speed, distance=case.distance,
+                                 stiffness_scatter=case.stiffness_scatter)  # fmt: skip
+        assert_case_equal(sited, case, wanted, [*FMU_COLUMNS, LOAD_COLUMN])
+    with pytest.raises(ValueError, match="an FMU sweep takes the soil as a name"):
+        railvib.sweep(scenario="standard", speed=SPEEDS[:1], distance=DISTANCES[:1], fmu=fmu,
+                      soil=load_soil("site_w"))  # fmt: skip
 
 
 # --------------------------------------------------------------------------- helpers
