@@ -1,6 +1,6 @@
 """Benchmark of the soil fit (issue 21): forward cost and accuracy, the 120 s fit, coverage.
 
-    python benchmarks/bench_fit.py [--workers N] [--seeds N] [--quick]
+    python benchmarks/bench_fit.py [--workers N] [--seeds N] [--quick] [--plot FILE.png]
 
 Prints
 
@@ -18,7 +18,9 @@ Prints
    the truth, and the joint coverage (the truth's χ² within χ²_min + Δχ²_0.90(k)), the
    quantity the method makes 90 %.
 
-Timings are wall-clock on this machine (no assertion); the machine's load is printed with them.
+Timings are wall-clock (and, for the kernel, the process's CPU time) on this machine, no
+assertion; the machine's load average is printed with them: on a shared machine the wall-clock
+times grow with the load.
 """
 
 from __future__ import annotations
@@ -74,22 +76,27 @@ def kernel_soils() -> dict:
 
 
 def kernel(frequencies: np.ndarray) -> None:
-    print("1. forward kernel: 5 distances x", frequencies.size, "frequencies, a new soil each time")
-    print(f"   {'soil':<30} {'ms':>7} {'pairs':>8} {'max rel':>9} {'median':>9}")
+    print(
+        "1. forward kernel: 5 distances x",
+        frequencies.size,
+        f"frequencies, a new soil each time (load average {os.getloadavg()[0]:.1f})",
+    )
+    print(f"   {'soil':<30} {'ms':>7} {'cpu ms':>7} {'pairs':>8} {'max rel':>9} {'median':>9}")
     for name, soil in kernel_soils().items():
         reference = soil.point_load_transfer(
             DISTANCES[:, None], frequencies[None, :], quadrature=DEFAULT_QUADRATURE.refined()
         )
-        times = []
+        times, cpu = [], []
         for _ in range(5):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             value = point_load_grid(soil, DISTANCES, frequencies)
             times.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - start_cpu)
         pairs = point_load_integrals(soil, frequencies, DISTANCES[-1]).pairs
         error = np.abs(value - reference) / np.abs(reference)
         print(
-            f"   {name:<30} {1e3 * min(times):7.1f} {pairs:8d} {error.max():9.2e} "
-            f"{np.median(error):9.1e}"
+            f"   {name:<30} {1e3 * min(times):7.1f} {1e3 * min(cpu):7.1f} {pairs:8d} "
+            f"{error.max():9.2e} {np.median(error):9.1e}"
         )
 
 
@@ -122,7 +129,7 @@ TRUE_VALUES = {
 }
 
 
-def done_when(workers: int) -> None:
+def done_when(workers: int, plot: str | None = None) -> None:
     frequencies = np.arange(2.0, 100.0 + 1e-9, 0.5)
     data = synthetic(TRUTH, frequencies, 1.0, seed=2026)
     print(
@@ -131,6 +138,10 @@ def done_when(workers: int) -> None:
     )
     result = railvib.fit_soil(data, layers=1, seed=1, workers=workers)
     print(f"   {result.seconds:.1f} s, {result.evaluations} evaluations, {result.verdict()}")
+    if plot:
+        from railvib.shells.fit_cli import plot_fit
+
+        plot_fit(result, plot)
     limits = {
         "layers[0].thickness": 0.05,
         "layers[0].shear_wave_velocity": 0.05,
@@ -181,11 +192,12 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--seeds", type=int, default=8)
     parser.add_argument("--quick", action="store_true", help="kernel only")
+    parser.add_argument("--plot", help="write the plot of the one-layer fit (PNG)")
     args = parser.parse_args()
     kernel(np.arange(2.0, 100.0 + 1e-9, 0.5))
     if args.quick:
         return
-    done_when(args.workers)
+    done_when(args.workers, args.plot)
     coverage(args.seeds, args.workers)
 
 

@@ -26,7 +26,7 @@ sweep's machinery (a local cluster of worker processes, or a scheduler); with de
 a generation is one batch, so the result does not depend on the number of workers.
 
 Cost (benchmarks/bench_fit.py): one exact evaluation of site W at 5 distances × 197 frequencies
-is about 95,000 (ξ, ω) pairs of the layered stiffness, some 40 ms on this machine unloaded.
+is about 72,000 (ξ, ω) pairs of the layered stiffness, some 40 ms of CPU on this machine.
 """
 
 from ._fit import ADEQUATE, FitResult, fit_problem, fit_soil

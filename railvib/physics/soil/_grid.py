@@ -11,21 +11,23 @@ of :mod:`._hankel` (closed-form static, asymptotic and pole parts; trapezoidal r
 mapped grid t(ξ) = asinh(ξ/ξ_c)/ε + ξ/Δ for the remainder), with three changes:
 
 - settings for an accuracy of about 1e-3 instead of 1e-8 (:class:`GridQuadrature`: relative
-  step ε = D_min/1.5, trapezoidal error about exp(−2π·1.5) ≈ 1e-4 per pole; 3 nodes per period
-  of J₀(ξ r_max); the remainder tapered off between 3 and 6 ω/v_S,min, or 10 and 20 / h_top);
+  step ε = D_min/1.2, trapezoidal error about exp(−2π·1.2) ≈ 5e-4 per pole; 2.5 nodes per
+  period of J₀(ξ r_max); the remainder tapered off between 2.5 and 5 ω/v_S,min, or 6 and
+  12 / h_top, where e^{−2ξh} of the deeper media has fallen below 1e-5);
 - one grid per group of frequencies within a ratio of 1.25 (ξ_c a quarter of the group's
   smallest ω/v_P,max), so that a high frequency does not carry the fine small-ξ nodes of the
   lowest one;
-- the Bessel products summed by numpy (not BLAS), so that the result is the same bit for bit
-  whatever the number of BLAS threads of the process (a fit on 1 or 2 Dask workers).
+- the Bessel products summed by numpy's einsum (not BLAS), so that the result is the same bit
+  for bit whatever the number of BLAS threads of the process (a fit on 1 or 2 Dask workers).
 
 Accuracy (against :meth:`LayeredSoil.point_load_transfer` with
 ``DEFAULT_QUADRATURE.refined()``, 3–30 m, 2–100 Hz, benchmarks/bench_fit.py): largest relative
-error 1.3e-4 for site W (median 1e-5, 0.001 dB), below 2e-3 (0.02 dB) for one- and two-layer
-soils with h 0.8–30 m, v_S 80–3000 m/s, D 0.3–10 %; :meth:`GridQuadrature.refined` halves
-every step. Cost: about the number of (ξ, ω) pairs × 0.5 µs, some 95,000 pairs (~40 ms) for
-site W at 5 distances × 197 frequencies; it grows like 1/D_min and, for thin top layers, like
-1/h_top.
+error 5.4e-4 for site W (median 1e-4, 0.005 dB), at most 1.5e-3 (0.013 dB) for one- and
+two-layer soils with h 0.8–30 m, v_S 80–3000 m/s, D 0.3–10 % and a half-space;
+:meth:`GridQuadrature.refined` halves every step (tests/test_fit.py: the error then falls by
+3 at least). Cost: about the number of (ξ, ω) pairs × 0.4–0.6 µs, some 72,000 pairs for site W
+at 5 distances × 197 frequencies (38 ms of CPU, measured on this 2-core machine at a load of
+8.7); it grows like 1/D_min and, for thin top layers, like 1/h_top.
 """
 
 from __future__ import annotations
@@ -65,11 +67,11 @@ class GridQuadrature:
         Frequencies within this ratio of a group's lowest share one wavenumber grid, > 1.
     """
 
-    points_per_width: float = 1.5
+    points_per_width: float = 1.2
     max_relative_step: float = 0.05
     min_relative_step: float = 0.0
-    points_per_period: float = 3.0
-    truncation: float = 6.0
+    points_per_period: float = 2.5
+    truncation: float = 5.0
     layer_cutoff: float = 12.0
     group_ratio: float = 1.25
 
