@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import time
 
 import numpy as np
@@ -129,6 +130,13 @@ TRUE_VALUES = {
 }
 
 
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished children (the Dask workers), s."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def done_when(workers: int, plot: str | None = None) -> None:
     frequencies = np.arange(2.0, 100.0 + 1e-9, 0.5)
     data = synthetic(TRUTH, frequencies, 1.0, seed=2026)
@@ -136,8 +144,14 @@ def done_when(workers: int, plot: str | None = None) -> None:
         f"\n2. one-layer fit, 1 dB noise, 5 distances x {frequencies.size} frequencies, "
         f"{workers} workers (load average before: {os.getloadavg()[0]:.1f})"
     )
+    before = _cpu_seconds()
     result = railvib.fit_soil(data, layers=1, seed=1, workers=workers)
-    print(f"   {result.seconds:.1f} s, {result.evaluations} evaluations, {result.verdict()}")
+    cpu = _cpu_seconds() - before
+    print(
+        f"   {result.seconds:.1f} s wall (load average after: {os.getloadavg()[0]:.1f}), "
+        f"{cpu:.1f} s CPU of this process and its workers, {result.evaluations} evaluations"
+    )
+    print(f"   {result.verdict()}")
     if plot:
         from railvib.shells.fit_cli import plot_fit
 

@@ -372,3 +372,62 @@ def test_band_values_average_the_model_over_the_band():
     exact = ONE_LAYER.point_load_transfer(3.0, f) * 2j * np.pi * f
     mean_level = 10.0 * np.log10(np.mean(np.abs(exact) ** 2))
     assert abs(banded[0] + data.level[0] - mean_level) < 0.05
+
+
+# ------------------------------------------------------------------------------------------
+# Options of the misfit: level offset, dispersion, increasing velocities; --soil wiring
+# ------------------------------------------------------------------------------------------
+
+
+def test_level_offset_is_the_weighted_mean_difference():
+    """Data 6 dB above the model (an uncalibrated force transducer): the free offset is 6 dB
+    and the true soil's residuals vanish with it (up to the kernel's 1e-3)."""
+    data = synthetic(ONE_LAYER, 0.0, seed=0)
+    shifted = TransferData(**{**data.__dict__, "level": data.level + 6.0})
+    problem = fit_problem(shifted, layers=1, densities=(2000.0, 2300.0), level_offset=True)
+    residuals, offset = problem.evaluate(problem.space.coordinates(ONE_LAYER))
+    assert offset == pytest.approx(6.0, abs=0.01)
+    assert np.abs(residuals).max() < 0.02
+
+
+def test_dispersion_rows_join_the_misfit(tmp_path):
+    from railvib.io.transfer_data import read_dispersion_csv
+
+    f = np.array([8.0, 12.0, 20.0, 40.0])
+    velocity = ONE_LAYER.fundamental_mode_velocity(f)
+    path = tmp_path / "dispersion.csv"
+    rows = "".join(f"{a!r},{b!r}\n" for a, b in zip(f.tolist(), velocity.tolist(), strict=True))
+    path.write_text("frequency_Hz,phase_velocity_m_per_s\n" + rows, encoding="utf-8")
+    data = synthetic(ONE_LAYER, 0.0, seed=0)
+    problem = fit_problem(data, layers=1, densities=(2000.0, 2300.0), dispersion=path,
+                          dispersion_weight=4.0)  # fmt: skip
+    residuals, _ = problem.evaluate(problem.space.coordinates(ONE_LAYER))
+    assert residuals.size == data.level.size + f.size
+    assert np.abs(residuals[-f.size :]).max() < 1e-6  # the true soil's own mode
+    slower = LayeredSoil(layers=(Layer(thickness=8.0, shear_wave_velocity=190.0),),
+                         halfspace=ONE_LAYER.halfspace)  # fmt: skip
+    residuals, _ = problem.evaluate(problem.space.coordinates(slower))
+    expected = 2.0 * (slower.fundamental_mode_velocity(f) - velocity) / (0.03 * velocity)
+    np.testing.assert_allclose(residuals[-f.size :], expected, rtol=1e-9)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("frequency_Hz,phase_velocity_m_per_s\n8,-100\n12,200\n", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"line 2, column 2 \(phase_velocity_m_per_s\)"):
+        read_dispersion_csv(bad)
+
+
+def test_increasing_velocities_refuse_a_softer_halfspace():
+    data = synthetic(ONE_LAYER, 0.0, seed=0)
+    problem = fit_problem(data, layers=1, densities=(2000.0, 2300.0), increasing=True)
+    inverted = LayeredSoil(
+        layers=(Layer(thickness=8.0, shear_wave_velocity=700.0),),
+        halfspace=HalfSpace(shear_wave_velocity=200.0, density=2300.0),
+    )
+    assert problem.score(problem.space.coordinates(inverted))[0] >= 1e9
+    assert problem.score(problem.space.coordinates(ONE_LAYER))[0] < 1.0
+
+
+@pytest.mark.parametrize("command", [["predict"], ["assess"], ["sweep", "--speed", "30"]])
+def test_soil_option_refuses_a_missing_file_before_any_work(command, tmp_path, capsys):
+    missing = tmp_path / "none.toml"
+    assert main([*command, "--soil", str(missing)]) == 2
+    assert f"soil file {str(missing)!r} does not exist" in capsys.readouterr().err
