@@ -244,22 +244,25 @@ def test_site_toml_round_trips_through_load_soil_and_predict(cli_fit, capsys):
     best = ensemble[0]["soil"]
     assert best["layers"][0]["thickness"] == soil.layers[0].thickness  # exact floats
     assert all(model["misfit_dB"] >= ensemble[0]["misfit_dB"] for model in ensemble)
-    prediction = railvib.predict(scenario="standard", soil=soil, speed=30.0, distance=10.0)
+    grid = railvib.BandGrid(points_per_band=2)  # coarse: the soil's tables are new
+    prediction = railvib.predict(scenario="standard", soil=soil, speed=30.0, distance=10.0,
+                                 grid=grid)  # fmt: skip
     assert main(["predict", "--soil", str(paths["site.toml"]), "--speed", "30", "--distance",
-                 "10", "--format", "json"]) == 0  # fmt: skip
+                 "10", "--format", "json", "--points-per-band", "2"]) == 0  # fmt: skip
     bands = json.loads(capsys.readouterr().out)["bands"]
     np.testing.assert_allclose([b["v_total_m_per_s"] for b in bands], prediction.total, rtol=1e-12)
-    other = railvib.predict(scenario="standard", speed=30.0, distance=10.0)
+    other = railvib.predict(scenario="standard", speed=30.0, distance=10.0, grid=grid)
     assert not np.allclose(prediction.total, other.total, rtol=0.05)  # the soil was used
 
 
 def test_sweep_with_the_fitted_soil_equals_predict(cli_fit):
     pytest.importorskip("distributed")
     _, paths = cli_fit
-    result = railvib.sweep(scenario="standard", speed=30.0, distance=10.0,
+    result = railvib.sweep(scenario="standard", speed=30.0, distance=10.0, points_per_band=2,
                            stiffness_scatter=0.5, soil=paths["site.toml"], workers=1)  # fmt: skip
     prediction = railvib.predict(scenario="standard", soil=load_soil(paths["site.toml"]),
-                                 speed=30.0, distance=10.0, stiffness_scatter=0.5)  # fmt: skip
+                                 speed=30.0, distance=10.0, stiffness_scatter=0.5,
+                                 grid=railvib.BandGrid(points_per_band=2))  # fmt: skip
     np.testing.assert_allclose(result.values["v_total_m_per_s"][0, 0, 0], prediction.total,
                                rtol=1e-12)  # fmt: skip
 

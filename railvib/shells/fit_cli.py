@@ -24,6 +24,8 @@ from ..io.transfer_data import read_dispersion_csv, read_transfer_csv
 from .arguments import check_plot_path, check_writable, finite, integer, write_atomically
 from .plotting import save_figure
 
+_REFERENCES = {"compliance": "dB re 1 m/N", "mobility": "dB re 1 (m/s)/N",
+               "accelerance": "dB re 1 (m/s²)/N"}  # fmt: skip
 _UNITS = {"thickness": "m", "shear_wave_velocity": "m/s", "damping": "1", "poisson_ratio": "1"}
 
 
@@ -150,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         dispersion_weight=args.dispersion_weight,
         restarts=args.restarts,
         generations=args.generations,
-        progress=not args.no_progress,
+        progress=not args.no_progress and sys.stderr.isatty(),
     )
     if args.plot is not None:
         plot_fit(result, args.plot)
@@ -289,7 +291,7 @@ def plot_fit(result, path: Path) -> None:
             label=f"{distance:g} m",
         )
     left.set_xlabel("Frequency (Hz)")
-    left.set_ylabel(f"{data.quantity} level (dB re 1 SI unit)")
+    left.set_ylabel(f"{data.quantity} level ({_REFERENCES[data.quantity]})")
     left.set_title("measured (dots) and fitted (lines)")
     left.grid(True, which="both", alpha=0.3)
     left.legend(fontsize=8)
