@@ -51,8 +51,10 @@ outputs keep their last valid values, and are 0 before the first successful pred
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -77,8 +79,17 @@ from railvib.engine.case import check_fmu_argument, check_scenario_name, fmu_cas
 from railvib.engine.excitation import roughness_spectrum
 from railvib.engine.predict import predict_case
 from railvib.engine.signal import passage_signal_case
-from railvib.io.models import ENVIRONMENT_VARIABLE, list_models, load_scenario, using_models
+from railvib.io.models import (
+    ENVIRONMENT_VARIABLE,
+    list_models,
+    load_scenario,
+    load_soil,
+    using_models,
+)
 from railvib.physics.bands import band_centres
+
+#: What a soil name in models/soils looks like (anything else must be an absolute path).
+_SOIL_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")
 
 #: Version of the serialised FMU state (``_fmu_state_to_bytes``).
 STATE_FORMAT = 1
@@ -218,6 +229,7 @@ class RailVibModel:
         self._models = models_folder(self.resources)
         self._scenarios = load_scenarios(self._models)
         self._roughness = {"paper": "paper"}  # unevenness value -> what predict takes
+        self._soils = {"": None}  # soil value -> the soil (None: the scenario's)
         self._values = {parameter.name: parameter.start_value for parameter in PARAMETERS}
         self._refused: dict[str, str] = {}
         self._initialised = False
@@ -408,13 +420,15 @@ class RailVibModel:
                     for i, v in enumerate(value, start=1)
                 )
             return check_fmu_argument(parameter.argument, value, name=label)
+        if parameter.name == "soil" and value == "":
+            return value  # the scenario's own soil
         _check_string(parameter.name, value)
         getattr(self, self._STRING_CHECKS[parameter.name])(value)
         return value
 
     #: The check of each String parameter's value beyond FMI text (a method name): it raises
     #: ValueError with the message, and reads now what the value names.
-    _STRING_CHECKS = {"scenario": "_scenario", "unevenness": "_read_unevenness"}
+    _STRING_CHECKS = {"scenario": "_scenario", "unevenness": "_read_unevenness", "soil": "_soil"}
 
     def _refuse(self, label: str, reason: str, kept: object, parameter) -> None:
         message = (
@@ -451,6 +465,24 @@ class RailVibModel:
         except (ValueError, OSError) as error:
             raise ValueError(f"unevenness = {value!r} refused: {error}") from None
         self._roughness[value] = spectrum
+
+    def _soil(self, value: str):
+        """The soil ``value`` names (None: the scenario's), read when first set (the file may not
+        outlive the instance); ValueError naming the value if it cannot be read."""
+        if value not in self._soils:
+            if not (Path(value).is_absolute() or _SOIL_NAME.fullmatch(value)):
+                raise ValueError(
+                    f"soil = {value!r} refused: must be a name in models/soils or the absolute "
+                    "path of a soil file"
+                )
+            try:
+                with using_models(self._models):
+                    self._soils[value] = load_soil(
+                        Path(value) if Path(value).is_absolute() else value
+                    )
+            except (ValueError, OSError) as error:
+                raise ValueError(f"soil = {value!r} refused: {error}") from None
+        return self._soils[value]
 
     def _key(self) -> tuple:
         return tuple(self._values[name] for name in PREDICTION_PARAMETERS)
@@ -525,8 +557,10 @@ class RailVibModel:
         if self._case_of is not None and self._case_of[0] == key:
             return self._case_of[1]
         values = self._values
+        scenario = self._scenario(values["scenario"])
+        soil = self._soil(values["soil"])
         case = fmu_case(
-            scenario=self._scenario(values["scenario"]),
+            scenario=scenario if soil is None else dataclasses.replace(scenario, soil=soil),
             **{parameter.argument: values[parameter.name] for parameter in CASE_NUMBERS},
             unevenness=self._roughness[values["unevenness"]],
             axle_box_acceleration=self._axle_box(),
