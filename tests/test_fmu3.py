@@ -180,6 +180,22 @@ def test_axle_box_acceleration_array_equals_predict(slave):
     np.testing.assert_allclose(slave.get("F_dynamic"), 1500.0 * acceleration, rtol=1e-12)
 
 
+def test_soil_parameter_equals_predict_with_that_soil(slave):
+    """The soil parameter (issue 21) is on the shared model side: the FMI 3.0 FMU has it too."""
+    slave.initialise(soil="site_w")
+    assert slave.step() == FMI_OK and slave.errors() == []
+    prediction = railvib.predict(
+        scenario=railvib.load_scenario("standard"),
+        soil=railvib.load_soil("site_w"),
+        speed=DEFAULTS["train_speed"],
+        stiffness_scatter=0.5,
+        distance=10.0,
+    )
+    np.testing.assert_allclose(slave.get("v_total"), np.ravel(prediction.total), rtol=1e-12)
+    slave.set(soil="no_such_soil")
+    assert any("soil = 'no_such_soil' refused" in message for message in slave.errors())
+
+
 def test_a_bad_element_refuses_the_whole_array(slave):
     values = [1.0] * N_BANDS
     values[6] = math.nan
