@@ -237,3 +237,27 @@ def test_cross_check_submission_for_fmi3_is_valid_and_reproduced(tmp_path):
     # the command checked the folder (validate_test_fmu) and the copied FMU's result against the
     # reference (validate_result, RelTol) itself: exit 0 and its statement say it passed
     assert "the FMU reproduces its reference" in run.stdout
+
+
+def test_a_build_for_another_numpy_is_refused_and_says_why(fmus, tmp_path):
+    """The refusal raises in the slave's constructor: pythonfmu3 passes its text to the host
+    (as fmi3Fatal of the failed fmi3InstantiateCoSimulation, which returns NULL) and the
+    process goes on."""
+    import json
+
+    from fmu_helpers import fmu_messages
+
+    other = tmp_path / "RailVibOldNumpy-fmi3.fmu"
+    with zipfile.ZipFile(fmus[3]) as source, zipfile.ZipFile(other, "w") as target:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "resources/railvib_build.json":
+                info = json.loads(data)
+                info.update(build_id="01dnumpy0000003f", numpy="1.26.4")
+                data = json.dumps(info).encode()
+            target.writestr(item, data)
+    folder = Path(fmpy.extract(str(other), unzipdir=str(tmp_path / "unzip")))
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        Slave3(folder, read_model_description(str(folder)), "old-numpy3")
+    messages = [text for _, _, text in fmu_messages("old-numpy3")]
+    assert any("numpy 1.26.4" in m and np.__version__ in m for m in messages), messages
