@@ -267,18 +267,18 @@ def test_fmu_sweep_equals_the_library(tmp_path):
         assert_case_equal(result, case, direct(case, points=16), [*FMU_COLUMNS, LOAD_COLUMN])
     # the worker's one extraction folder is removed when the worker closes
     assert set(Path(tempfile.gettempdir()).glob("railvib-fmu-*")) <= folders
-    # soil= sets the FMU's String parameter soil (issue 21): a name, or a file's absolute path
+    # soil= sets the FMU's String parameter soil (issue 21), a soil file by its absolute path
+    # (a name goes through unchanged: tests/test_fmu.py sets one)
     site = tmp_path / "site.toml"
     site.write_text((ROOT / "models" / "soils" / "site_w.toml").read_text(), encoding="utf-8")
-    for soil in ("site_w", site):
-        sited = railvib.sweep(scenario="standard", speed=SPEEDS[:1], distance=DISTANCES[:1],
-                              workers=1, fmu=fmu, soil=soil)  # fmt: skip
-        assert not sited.failures, sited.failures
-        (case,) = sited.cases
-        wanted = railvib.predict(scenario=load_scenario("standard"), soil=load_soil("site_w"),
-                                 speed=case.speed, distance=case.distance,
-                                 stiffness_scatter=case.stiffness_scatter)  # fmt: skip
-        assert_case_equal(sited, case, wanted, [*FMU_COLUMNS, LOAD_COLUMN])
+    sited = railvib.sweep(scenario="standard", speed=SPEEDS[:1], distance=DISTANCES[:1],
+                          workers=1, fmu=fmu, soil=site)  # fmt: skip
+    assert not sited.failures, sited.failures
+    (case,) = sited.cases
+    wanted = railvib.predict(scenario=load_scenario("standard"), soil=load_soil("site_w"),
+                             speed=case.speed, distance=case.distance,
+                             stiffness_scatter=case.stiffness_scatter)  # fmt: skip
+    assert_case_equal(sited, case, wanted, [*FMU_COLUMNS, LOAD_COLUMN])
     with pytest.raises(ValueError, match="an FMU sweep takes the soil as a name"):
         railvib.sweep(scenario="standard", speed=SPEEDS[:1], distance=DISTANCES[:1], fmu=fmu,
                       soil=load_soil("site_w"))  # fmt: skip
