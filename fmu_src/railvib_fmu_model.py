@@ -455,16 +455,16 @@ class RailVibModel:
             raise ValueError(f"scenario = {name!r} refused: {scenario}")
         return scenario
 
-    def _read_unevenness(self, value: str) -> None:
-        """Read the spectrum ``value`` names now (the files may not outlive the instance)."""
-        if value in self._roughness:
-            return
-        try:
-            with using_models(self._models):
-                spectrum = roughness_spectrum(value)
-        except (ValueError, OSError) as error:
-            raise ValueError(f"unevenness = {value!r} refused: {error}") from None
-        self._roughness[value] = spectrum
+    def _read_unevenness(self, value: str):
+        """The spectrum ``value`` names, read when first set (the files may not outlive the
+        instance) or when a restored FMU state brings a value this instance never read."""
+        if value not in self._roughness:
+            try:
+                with using_models(self._models):
+                    self._roughness[value] = roughness_spectrum(value)
+            except (ValueError, OSError) as error:
+                raise ValueError(f"unevenness = {value!r} refused: {error}") from None
+        return self._roughness[value]
 
     def _soil(self, value: str):
         """The soil ``value`` names (None: the scenario's), read when first set (the file may not
@@ -562,7 +562,7 @@ class RailVibModel:
         case = fmu_case(
             scenario=scenario if soil is None else dataclasses.replace(scenario, soil=soil),
             **{parameter.argument: values[parameter.name] for parameter in CASE_NUMBERS},
-            unevenness=self._roughness[values["unevenness"]],
+            unevenness=self._read_unevenness(values["unevenness"]),
             axle_box_acceleration=self._axle_box(),
         )
         self._case_of = (key, case)

@@ -819,3 +819,26 @@ def test_outputs_read_after_terminate_keep_their_values(slave):
     slave.fmu.terminate()  # fmi2GetReal is allowed in the terminated state
     assert _ground(slave) == before
     slave._initialised = False  # terminated already: free() must not terminate again
+
+
+def test_a_state_with_a_roughness_spectrum_runs_in_another_instance(
+    slave, unzipdir, model_description
+):
+    """A serialised state names its unevenness by value; the instance it is restored into reads
+    that spectrum when it needs it (it had never been set there)."""
+    slave.initialise(unevenness="iso3095", distance=FAR["distance"])
+    assert slave.step() == FMI_OK
+    state = slave.fmu.getFMUState()
+    serialised = bytes(slave.fmu.serializeFMUState(state))
+    slave.fmu.freeFMUState(state)
+    wanted = outputs(slave)
+    with Slave(unzipdir, model_description, "state-copy") as other:
+        other.initialise(distance=12.0)
+        restored = other.fmu.deserializeFMUState(serialised)
+        other.fmu.setFMUState(restored)
+        other.fmu.freeFMUState(restored)
+        other.set(distance=FAR["distance"] + 1.0)  # a new prediction with the state's spectrum
+        assert other.step() == FMI_OK, other.errors()
+        other.set(distance=FAR["distance"])
+        assert other.step() == FMI_OK, other.errors()
+        assert_outputs_equal(outputs(other), wanted)
