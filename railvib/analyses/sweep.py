@@ -33,10 +33,8 @@ from __future__ import annotations
 import csv
 import io
 import itertools
-import logging
 import math
 import os
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,6 +47,8 @@ from ..engine.options import OPTION, SWEEP_AXES
 from ..engine.predict import predict
 from ..io.models import load_scenario
 from ..physics.passage import BandGrid
+from .cluster import check_engine, import_distributed, progress_reporter, worker_count
+from .cluster import client as _client
 
 #: Band columns of the tidy table: (CSV name, Prediction attribute), as ``predict --format csv``.
 COLUMNS = (
@@ -240,14 +240,9 @@ def sweep(
         points_per_band=points_per_band,
         fmu=fmu,
     )
-    if workers is not None and scheduler is not None:
-        raise ValueError("give either workers (a local cluster) or scheduler, not both")
-    if workers is not None:
-        workers = check_int("workers", workers, 1, 1024)
-    if scheduler is not None and not (isinstance(scheduler, str) and scheduler):
-        raise ValueError(f"scheduler must be an address string, got {scheduler!r}")
-    report = _progress(progress)
-    distributed = _import_distributed()
+    workers, scheduler = check_engine(workers, scheduler)
+    report = progress_reporter(progress, "sweep", "cases")
+    distributed = import_distributed("railvib sweep")
     with _client(distributed, workers, scheduler) as client:
         outcomes = _run(distributed, client, plan, report)
     return _collect(plan, outcomes)
@@ -330,65 +325,6 @@ def _plan(*, scenario, speed, distance, stiffness_scatter, method, realisations,
     )
 
 
-def _import_distributed():
-    try:
-        import distributed  # deferred: the sweep extra (dask)
-    except ImportError:
-        raise ValueError(
-            "railvib sweep needs distributed, which is not installed: pip install 'railvib[sweep]'"
-        ) from None
-    return distributed
-
-
-#: Dask's setting of the glibc trim threshold its nannies give their worker processes.
-_TRIM_SETTING = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
-
-
-class _client:
-    """Context manager: a Client of a new local cluster, or of the given scheduler."""
-
-    def __init__(self, distributed, workers: int | None, scheduler: str | None):
-        self._distributed = distributed
-        self._workers = workers
-        self._scheduler = scheduler
-        self._cluster = None
-        self._client = None
-
-    def __enter__(self):
-        distributed = self._distributed
-        if self._scheduler is None:
-            import dask  # deferred: the sweep extra
-
-            count = self._workers or os.cpu_count() or 1
-            # Dask starts its workers with MALLOC_TRIM_THRESHOLD_=65536, which also fixes glibc's
-            # mmap threshold at 128 kB: every large numpy temporary is then mapped and faulted in
-            # anew, and a cold prediction takes 1.7x as long (4.2 s against 2.4 s for site W).
-            # railvib's workers keep glibc's adaptive default (a value the user set stays).
-            with dask.config.set({_TRIM_SETTING: None}):
-                self._cluster = distributed.LocalCluster(
-                    n_workers=count,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=":0",  # a free port: no clash with other clusters
-                    silence_logs=logging.ERROR,
-                )
-            self._client = distributed.Client(self._cluster)
-        else:
-            try:
-                self._client = distributed.Client(self._scheduler, timeout=10)
-            except (OSError, TimeoutError, ValueError) as error:
-                raise ValueError(
-                    f"cannot connect to the Dask scheduler {self._scheduler!r}: {error}"
-                ) from None
-        return self._client
-
-    def __exit__(self, *exc) -> None:
-        if self._client is not None:
-            self._client.close()
-        if self._cluster is not None:
-            self._cluster.close()
-
-
 def _groups(cases: Sequence[Case], workers: int) -> list[list[Case]]:
     """Cases grouped by distance (shared point-load tables), split so that there are at least
     two tasks per worker."""
@@ -405,7 +341,7 @@ def _groups(cases: Sequence[Case], workers: int) -> list[list[Case]]:
 
 def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | None, str | None]]:
     """Submit the groups, collect (values, error) per case index as they complete."""
-    workers = max(1, len(client.scheduler_info().get("workers", {})))
+    workers = worker_count(client)
     groups = _groups(plan.cases, workers)
     if plan.fmu is None:
         function, arguments = run_cases, plan.settings
@@ -497,34 +433,3 @@ def _evaluate(speed: float, distance: float, scatter: float, settings: dict) -> 
     values = {name: np.asarray(getattr(prediction, attribute)) for name, attribute in COLUMNS}
     values[LOAD_COLUMN] = np.asarray(prediction.dynamic_load)
     return values
-
-
-# --------------------------------------------------------------------------- progress
-def _progress(progress: bool | Callable[[int, int], None]) -> Callable[[int, int], None]:
-    if callable(progress):
-        return progress
-    if progress:
-        return _ProgressBar()
-    return lambda done, total: None
-
-
-class _ProgressBar:
-    """Cases done on stderr: one redrawn line on a terminal, else a line per 10 %."""
-
-    def __init__(self, width: int = 30):
-        self.width = width
-        self.terminal = sys.stderr.isatty()
-        self.shown = -1
-
-    def __call__(self, done: int, total: int) -> None:
-        fraction = done / total if total else 1.0
-        if not self.terminal:
-            tenth = int(10 * fraction)
-            if tenth == self.shown and done < total:
-                return
-            self.shown = tenth
-        filled = int(round(self.width * fraction))
-        bar = "#" * filled + "-" * (self.width - filled)
-        end = "\n" if (done >= total or not self.terminal) else ""
-        sys.stderr.write(f"\rsweep [{bar}] {done}/{total} cases{end}")
-        sys.stderr.flush()
