@@ -4,7 +4,7 @@ The public API is re-exported here (``__all__``: what a user calls). Behind it t
 packages by layer, each importing only the ones below it (docs/architecture.md draws them)::
 
     shells     railvib.shells     the command line, the paper's figures, plotting
-    analyses   railvib.analyses   assessment (DIN 4150-2, FTA, NS 8176), sweeps on Dask
+    analyses   railvib.analyses   assessment (DIN 4150-2, FTA, NS 8176), sweeps, uncertainty (Dask)
     engine     railvib.engine     the case layer (options declared once), sources, predict, signal
     io         railvib.io         model files (TOML) -> Scenario, measured data, scenario tables
     physics    railvib.physics    a module per physical part: track, vehicle, soil/, pulses, ...
@@ -15,6 +15,7 @@ All quantities are SI (m, s, N, kg, Hz for frequencies); complex results use exp
 
 from .analyses import assess
 from .analyses.sweep import SweepResult, sweep
+from .analyses.uncertainty import uncertainty
 from .base.memo import cache_info, clear_caches
 from .base.validate import ArgumentError
 
@@ -79,5 +80,6 @@ __all__ = [
     "support_filter",
     "sweep",
     "track_stiffness",
+    "uncertainty",
 ]
 __version__ = "0.1.0"

@@ -9,6 +9,7 @@ import argparse
 import importlib.util
 import math
 import os
+import tempfile
 from pathlib import Path
 
 from ..base.files import write_text_atomically
@@ -28,6 +29,7 @@ __all__ = [
     "require",
     "train_speed",
     "write_atomically",
+    "write_dataset",
 ]
 
 
@@ -79,6 +81,7 @@ OPTIONAL_PACKAGES = {
     "dask": "sweep",
     "distributed": "sweep",
     "xarray": "sweep",
+    "SALib": "uncertainty",
 }
 
 
@@ -173,3 +176,16 @@ def add_speed(parser, *, nargs: str | None = None, default: str | None = None) -
         "--speed-kmh", type=finite, nargs=nargs, help=f"{option.help}{plural}, km/h{tail}"
     )
     group.add_argument("--speed", type=finite, nargs=nargs, help=f"{option.help}, m/s{plural}")
+
+
+def write_dataset(dataset, path: Path) -> None:
+    """Write an ``xarray.Dataset`` as NetCDF (scipy engine) through a temporary file in the
+    same folder, then rename: no half-written file is left behind."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent or ".", suffix=".nc.tmp")
+    os.close(handle)
+    try:
+        dataset.to_netcdf(temporary, engine="scipy")
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise

@@ -45,6 +45,8 @@ from .figures import figure_names, reproduce
 from .plotting import new_figure, plot_band_spectrum, save_figure, third_octave_axes
 from .sweep_cli import add_parser as add_sweep
 from .sweep_cli import run as run_sweep
+from .uncertainty_cli import add_parser as add_uncertainty
+from .uncertainty_cli import run as run_uncertainty
 
 __all__ = ["main"]
 
@@ -71,6 +73,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_assess_parser(commands)
 
     add_sweep(commands)
+    add_uncertainty(commands)
     return parser
 
 
@@ -162,6 +165,8 @@ def main(argv: list[str] | None = None) -> int:
             return _assess(args)
         if args.command == "sweep":
             return run_sweep(args)
+        if args.command == "uncertainty":
+            return run_uncertainty(args)
         return _figures(args)
     except ArgumentError as error:
         print(f"railvib: error: {_option_message(error, args)}", file=sys.stderr)

@@ -11,9 +11,7 @@ message names them; the other cases are written), 2 bad arguments (nothing compu
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +28,7 @@ from .arguments import (
     integer,
     require,
     write_atomically,
+    write_dataset,
 )
 from .plotting import new_figure, save_figure
 
@@ -159,15 +158,7 @@ def _band_index(result, band: float) -> int:
 
 
 def _write_netcdf(result, path: Path) -> None:
-
-    handle, temporary = tempfile.mkstemp(dir=path.parent or ".", suffix=".nc.tmp")
-    os.close(handle)
-    try:
-        result.dataset().to_netcdf(temporary, engine="scipy")
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    write_dataset(result.dataset(), path)
 
 
 def plot(result, path: Path, column: str, band: float | None) -> None:
