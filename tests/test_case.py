@@ -45,8 +45,25 @@ def test_the_speed_check_states_the_range_in_the_users_unit(standard):
         check_speed(700.0, standard.soil, name="speed_kmh", unit="km/h")
     limit = 0.85 * 200.0 * 3.6  # km/h
     assert caught.value.argument == "speed_kmh" and caught.value.value == 700.0
-    assert str(caught.value).startswith(f"speed_kmh must lie in (0, {limit:g}) km/h")
+    assert str(caught.value).startswith(f"speed_kmh must lie in [3.6, {limit:g}) km/h")
     assert check_speed(600.0, standard.soil, unit="km/h") == 600.0
+
+
+def test_the_speed_floor_is_the_fmus_lowest_train_speed(standard):
+    """A passage's cost grows as 1/v: the case layer refuses below the FMU's 1 m/s (issue 22),
+    in m/s and in km/h, for predict and passage_signal alike; 1 m/s itself is allowed."""
+    from railvib.engine.case import MIN_SPEED, check_speed
+    from railvib.engine.options import FMU_LIMITS
+
+    assert MIN_SPEED == FMU_LIMITS["speed"].low == 1.0
+    for call in (railvib.predict, railvib.passage_signal):
+        with pytest.raises(railvib.ArgumentError) as caught:
+            call(scenario=standard, speed=0.999, distance=10.0)
+        assert caught.value.argument == "speed" and caught.value.allowed == "[1, 170) m/s"
+    with pytest.raises(railvib.ArgumentError, match=r"speed_kmh must lie in \[3.6, 612\) km/h"):
+        check_speed(3.5, standard.soil, name="speed_kmh", unit="km/h")
+    assert check_speed(1.0, standard.soil) == 1.0
+    assert check_speed(3.6, standard.soil, unit="km/h") == 3.6
 
 
 @pytest.mark.parametrize(

@@ -42,8 +42,8 @@ def run_cli(*arguments: str, cwd: Path) -> subprocess.CompletedProcess:
 
 
 BAD_INPUTS = [
-    (["--speed-kmh", "-10"], ["--speed-kmh", "-10", "(0, ", "km/h"]),
-    (["--speed", "200"], ["--speed", "200", "(0, 170) m/s", "shear-wave"]),
+    (["--speed-kmh", "-10"], ["--speed-kmh", "-10", "[3.6, ", "km/h"]),
+    (["--speed", "200"], ["--speed", "200", "[1, 170) m/s", "shear-wave"]),
     (["--scatter", "1.5"], ["--scatter", "1.5", "[0, 0.95]"]),
     (["--scenario", "nope"], ["unknown scenario 'nope'", "site_w", "standard"]),
     (["--distance", "abc"], ["--distance", "not a number", "'abc'"]),

@@ -207,7 +207,7 @@ def test_cli_on_a_local_cluster_writes_csv_netcdf_and_plot(tmp_path):
 @pytest.mark.parametrize(
     ("arguments", "fragment"),
     [
-        (["--speed-kmh", "5000"], "--speed-kmh must lie in (0, 612) km/h"),  # case layer
+        (["--speed-kmh", "5000"], "--speed-kmh must lie in [3.6, 612) km/h"),  # case layer
         (["--scatter", "1.2"], "--scatter must lie in [0, 0.95]"),
         (["--distance", "-3"], "distance"),
         (["--workers", "0"], "workers"),

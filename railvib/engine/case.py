@@ -29,6 +29,7 @@ from ..base.validate import (
     as_real_array,
     check_positive,
     check_range,
+    check_real,
 )
 from ..io.models import Scenario, _names, load_scenario, models_directory
 from ..physics.bands import BandGrid
@@ -40,6 +41,7 @@ from .excitation import resolve_excitation
 from .options import FMU_LIMITS, OPTION, OPTIONS, Limits, defaults
 
 __all__ = [
+    "MIN_SPEED",
     "SUBSONIC_FRACTION",
     "ArgumentError",
     "Case",
@@ -70,6 +72,8 @@ MAX_SAMPLING_RATE = OPTION["sampling_rate"].high
 #: Allowed range of a random seed (numpy's generators take any non-negative integer; the CLI
 #: and the FMU pass 64-bit, resp. FMI's 32-bit integers).
 SEED_RANGE = (OPTION["seed"].low, OPTION["seed"].high)
+#: Lowest train speed of a case, m/s (the declared option's, the FMU's train_speed minimum).
+MIN_SPEED = OPTION["speed"].low
 #: Units the speed checks can state their range in, with the factor from m/s.
 SPEED_UNITS = {"m/s": 1.0, "km/h": 3.6}
 #: The options of the dynamic loads' excitation input (:mod:`railvib.engine.excitation`).
@@ -518,23 +522,31 @@ def speed_limit(soil: object) -> float:
 
 
 def check_speed(speed: object, soil: object, *, name: str = "speed", unit: str = "m/s") -> float:
-    """``speed`` (in ``unit``, "m/s" or "km/h") as a float if it is positive and below
-    :func:`speed_limit` of the soil; the message states the range in ``unit``."""
-    speed = check_positive(name, speed, unit=unit)
+    """``speed`` (in ``unit``, "m/s" or "km/h") as a float if it is at least
+    :data:`MIN_SPEED` (the FMU's lowest ``train_speed``) and below :func:`speed_limit` of the
+    soil; the message states the range in ``unit``."""
+    speed = check_real(name, speed)
     check_subsonic(speed, soil, name=name, unit=unit)
     return speed
 
 
 def check_subsonic(speed: float, soil: object, *, name: str = "speed", unit: str = "m/s") -> None:
-    """Refuse a train speed (in ``unit``) at or above :func:`speed_limit` of the soil."""
+    """Refuse a train speed (in ``unit``) below :data:`MIN_SPEED` or at or above
+    :func:`speed_limit` of the soil."""
     factor = SPEED_UNITS[unit]
+    low = MIN_SPEED * factor
     limit = speed_limit(soil) * factor
-    if speed >= limit:
+    if not low <= speed < limit:
+        why = (
+            f"at least {MIN_SPEED:g} m/s, the FMU's lowest train_speed; below "
+            f"{SUBSONIC_FRACTION:g} of the slowest shear-wave velocity "
+            f"{limit / SUBSONIC_FRACTION:g} {unit}: railvib models subsonic trains"
+            if math.isfinite(limit)
+            else f"at least {MIN_SPEED:g} m/s, the FMU's lowest train_speed"
+        )
         raise ArgumentError(
-            f"{name} must lie in (0, {limit:g}) {unit} ({SUBSONIC_FRACTION:g} of the slowest "
-            f"shear-wave velocity {limit / SUBSONIC_FRACTION:g} {unit}: railvib models subsonic "
-            f"trains), got {speed!r}",
+            f"{name} must lie in [{low:g}, {limit:g}) {unit} ({why}), got {speed!r}",
             argument=name,
             value=speed,
-            allowed=f"(0, {limit:g}) {unit}",
+            allowed=f"[{low:g}, {limit:g}) {unit}",
         )

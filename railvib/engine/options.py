@@ -171,10 +171,10 @@ _REALISATIONS = (1, 100_000)
 OPTIONS: tuple[Option, ...] = (
     Option(
         name="speed",
-        help="train speed v_T (subsonic: below 0.85 of the soil's slowest shear-wave velocity)",
+        help="train speed v_T, at least 1 m/s and subsonic (below 0.85 of the soil's slowest "
+        "shear-wave velocity)",
         unit="m/s",
-        low=0.0,
-        low_open=True,
+        low=1.0,  # the FMU's lowest train_speed: a passage's cost grows as 1/v (issue 22)
         flag=None,  # --speed (m/s) or --speed-kmh: railvib.shells.arguments.add_speed
         fmu=Limits(1.0, 100.0, "m/s"),
         checked=False,

@@ -1,0 +1,114 @@
+"""Benchmark of ``railvib uncertainty`` on the uncertain site W (examples/uncertainty_site_w.toml).
+
+    python benchmarks/bench_uncertainty.py [--samples 64] [--compare 16] [--plot fan.png]
+
+Prints, wall-clock on this machine (no assertion):
+
+- the cost of one sample in this process: a cold prediction on a new layered soil at the
+  spec's distances, and the passages (one per distance) that follow it;
+- the site-W run on a local cluster of 2 workers (``--samples``, seed 1): P50 and P95 of
+  KB_Fmax at 10 and 30 m, the exceedance of the night limits with their bootstrap 90 %
+  intervals, the inputs by their RBD-FAST S1, and the run's time;
+- the whole command line (``railvib uncertainty``, a fresh process) for ``--compare`` samples on
+  1 and on 2 workers, and the speed-up.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import railvib
+from railvib.analyses.uncertainty import uncertainty
+from railvib.analyses.uncertainty._summary import ranking
+
+SPEC = Path(__file__).resolve().parent.parent / "examples" / "uncertainty_site_w.toml"
+
+
+def one_sample() -> None:
+    scenario = railvib.load_scenario("site_w")
+    layer = dataclasses.replace(scenario.soil.layers[0], thickness=10.37)
+    soil = dataclasses.replace(scenario.soil, layers=(layer,))
+    started = time.perf_counter()
+    railvib.predict(scenario=scenario, soil=soil, speed=160 / 3.6, distance=[10.0, 30.0])
+    predicted = time.perf_counter()
+    for x in (10.0, 30.0):
+        railvib.passage_signal(scenario=scenario, soil=soil, speed=160 / 3.6, distance=x, seed=3)
+    passages = time.perf_counter()
+    print(
+        f"one sample in this process (new soil): predict at 10 and 30 m "
+        f"{predicted - started:.2f} s, 2 passages {passages - predicted:.2f} s, "
+        f"sample {passages - started:.2f} s"
+    )
+
+
+def site_w(samples: int, plot: Path | None) -> None:
+    result = uncertainty(SPEC, samples=samples, seed=1, workers=2)
+    s = result.summary
+    print(
+        f"\nsite W, {samples} samples on {result.workers} local workers: {result.seconds:.1f} s "
+        f"({result.seconds / samples:.2f} s per sample), {len(result.failures)} failed"
+    )
+    for message in list(result.failures.values())[:3]:
+        print(f"  {message}")
+    if len(result.failures) == samples:
+        return
+    for j, x in enumerate(s["distance_m"]):
+        print(
+            f"  {x:g} m: KB_Fmax P50 {s['kb_fmax']['p50'][j]:.3f}, "
+            f"P95 {s['kb_fmax']['p95'][j]:.3f};"
+            f" v_rms P50 {s['v_rms_m_per_s']['p50'][j] * 1e3:.3f} mm/s"
+        )
+        for key, fractions in s["exceedance"].items():
+            if "(night)" in key and "KB_FTr" not in key:
+                low, high = s["exceedance_interval"][key][j]
+                print(f"    {key:<34} {fractions[j]:.3f} [{low:.3f}, {high:.3f}]")
+        for output in ("kb_fmax", "v_rms_m_per_s"):
+            order = ranking(s["sensitivity"], output, j)
+            parts = ", ".join(f"{n} {s['sensitivity'][n][output]['S1'][j]:.2f}" for n in order)
+            print(f"    RBD-FAST S1 of {output}: {parts}")
+    if plot is not None:
+        from railvib.shells.uncertainty_cli import plot as draw
+
+        draw(result, plot)
+        print(f"  fan chart: {plot}")
+
+
+def command_line(samples: int) -> None:
+    seconds = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for workers in (1, 2):
+            started = time.perf_counter()
+            command = [sys.executable, "-m", "railvib.shells.cli", "uncertainty", str(SPEC),
+                       "--samples", str(samples), "--workers", str(workers), "--no-progress",
+                       "--format", "json"]  # fmt: skip
+            subprocess.run(command, check=True, cwd=folder, stdout=subprocess.DEVNULL)
+            seconds[workers] = time.perf_counter() - started
+    print(
+        f"\ncommand line, {samples} samples: 1 worker {seconds[1]:.1f} s, 2 workers "
+        f"{seconds[2]:.1f} s, speed-up {seconds[1] / seconds[2]:.2f}x"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=64)
+    parser.add_argument("--compare", type=int, default=16)
+    parser.add_argument("--plot", type=Path)
+    args = parser.parse_args()
+    np.set_printoptions(precision=4)
+    one_sample()
+    site_w(args.samples, args.plot)
+    if args.compare:
+        command_line(args.compare)
+
+
+if __name__ == "__main__":
+    main()
