@@ -435,3 +435,23 @@ def test_a_failing_sample_is_named_with_its_inputs_and_the_others_kept():
     assert list(failures) == [0]
     assert "sample 0 (unevenness_offset_dB = " in failures[0]
     assert np.all(np.isfinite(values["kb_fmax"][1])) and np.all(np.isnan(values["kb_fmax"][0]))
+
+
+# --------------------------------------------------------------------------- excitation inputs
+def test_the_level_offsets_scale_the_excitation_as_stated():
+    """+6 dB: a roughness spectrum's levels + 6 dB, the paper's s_W1 and measured axle-box
+    accelerations times 10^(6/20)."""
+    from railvib.engine.excitation import roughness_spectrum
+
+    offset = {"unevenness_offset_dB": {"distribution": "fixed", "value": 6.0}}
+    checked = read_spec(spec(vary=offset, unevenness="iso3095"))
+    shifted = checked.arguments({"unevenness_offset_dB": 6.0})["unevenness"]
+    np.testing.assert_allclose(shifted.level, roughness_spectrum("iso3095").level + 6.0)
+    paper = read_spec(spec(vary=offset)).arguments({"unevenness_offset_dB": 6.0})
+    assert paper["irregularities"] == scaled_irregularities(6.0)
+    bands = [0.1 * (i + 1) for i in range(25)]
+    box = {"axle_box_offset_dB": {"distribution": "uniform", "low": -3.0, "high": 3.0}}
+    measured = read_spec(spec(vary=box, axle_box_acceleration=bands))
+    arguments = measured.arguments({"axle_box_offset_dB": 6.0})
+    np.testing.assert_allclose(arguments["axle_box_acceleration"], np.array(bands) * 10**0.3)
+    assert "unevenness" not in arguments and "irregularities" not in arguments

@@ -203,18 +203,18 @@ def _replace(part, name: str, fieldname: str, value: float):
         ) from None
 
 
-def _unevenness(unevenness, irregularities, offset_db: float):
+def _unevenness(given, irregularities, offset_db: float):
     """The unevenness with its level raised by ``offset_db``: the paper's s_W1 scaled (the
     irregularities returned), or a roughness spectrum's levels shifted."""
     if offset_db == 0.0:
-        return unevenness, None
+        return given, None
     gain = 10.0 ** (offset_db / 20.0)
-    if isinstance(unevenness, RoughnessSpectrum):
+    if isinstance(given, RoughnessSpectrum):
         shifted = RoughnessSpectrum(
-            wavelength=unevenness.wavelength,
-            level=unevenness.level + offset_db,
-            name=f"{unevenness.name} {offset_db:+g} dB",
-            source=unevenness.source,
+            wavelength=given.wavelength,
+            level=given.level + offset_db,
+            name=f"{given.name} {offset_db:+g} dB",
+            source=given.source,
         )
         return shifted, None
     amplitude = irregularities.unevenness_amplitude * gain
