@@ -215,3 +215,27 @@ def test_arguments_are_checked(scenario, changes, fragment):
     with pytest.raises(ValueError) as error:
         passage_signal(**arguments)
     assert fragment in str(error.value)
+
+
+def test_a_slow_trains_soil_table_is_interpolated_from_the_soils_own_step():
+    """Fine source lines (a slow train's long window) take H_S on the soil's step
+    1/(16 tau_max) and a cubic spline: within 1e-3 of the direct table on lines 4x finer than
+    that step (a half-space at 10 m; tau_max from the farthest excitation point)."""
+    from railvib.engine.signal import soil_line_step, source_transfer
+    from railvib.physics.soil import HalfSpace, point_transfer_table
+
+    soil = HalfSpace(shear_wave_velocity=200.0)
+    points = railvib.load_scenario("standard").points
+    x = np.array([10.0])
+    step = soil_line_step(soil, x, points)
+    r_max = np.hypot(10.0, np.max(np.abs(points.positions)))
+    assert step == pytest.approx(0.85 * 200.0 / (16 * r_max))
+    f = 2.0 + np.arange(200) * step / 4  # 2 Hz to about 12 Hz
+    direct = point_transfer_table(soil, x, f, points)
+    interpolated = source_transfer(soil, x, f, points)
+    error = np.abs(interpolated - direct) / np.max(np.abs(direct), axis=-1, keepdims=True)
+    assert np.max(error) < 1e-3
+    coarse = 2.0 + np.arange(50) * step * 1.01  # lines coarser than the step: the direct table
+    assert np.array_equal(
+        source_transfer(soil, x, coarse, points), point_transfer_table(soil, x, coarse, points)
+    )

@@ -20,7 +20,9 @@ The signal is built for one axle and then for the train:
    ``numpy.random.default_rng(seed)``: the support that ``predict(method="monte-carlo",
    realisations=1, seed=seed)`` draws) on the lines of the shorter source window T_S inside it
    (below; the point transfer functions H_S(x, y_j, f) are the costly part, one wavenumber
-   integral per line).
+   integral per frequency: on the lines themselves for fast trains, on the soil's own step
+   1/(16 tau_max) and spline-interpolated for slow trains, whose long windows have fine
+   lines, :func:`source_transfer`).
 2. **Dynamic loads** of one axle: a random-phase realisation of their spectrum. The energy
    density that :func:`railvib.predict` integrates against |X|² — per irregularity type, the
    band amplitude s_b² times |H H_T|² G on the band grid, linear between its nodes (the
@@ -95,6 +97,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import fft
+from scipy.interpolate import CubicSpline
 
 from ..base.memo import cached
 from ..physics.bands import BandGrid, _band_energies
@@ -444,7 +447,7 @@ def _single_axle_static(case: Case, w: _Windows, rng: np.random.Generator):
     spectrum = quasi_static(case, x, f_axle, h_f)[0][0]
     v_static_1 = _synthesise(spectrum * np.exp(2j * np.pi * f_axle * w.start), w.n_axle, fs)
     f_source = _lines(w.n_source, fs, w.f_top)
-    transfer = point_transfer_table(case.soil, x, f_source, case.points)
+    transfer = source_transfer(case.soil, x, f_source, case.points)
     q = case.stiffness_scatter
     if q > 0.0:
         mean, _ = _filter_statistics(h_f, f_source, q)
@@ -463,6 +466,44 @@ def _single_axle_static(case: Case, w: _Windows, rng: np.random.Generator):
         shifted = scattered * np.exp(2j * np.pi * f_source * w.source_start)
         v_static_1[w.offset : w.offset + w.n_source] += _synthesise(shifted, w.n_source, fs)
     return v_static_1, transfer, f_source
+
+
+#: Nodes per period 1/tau of the soil's grid for the point transfer functions: H_S(r, f) varies
+#: in f like exp(-i 2 pi f tau), tau = r / c the travel time of its slowest waves.
+SOIL_NODES_PER_PERIOD = 16
+#: The slowest waves' speed as a fraction of the slowest shear-wave velocity (below the
+#: Rayleigh wave's 0.93 of a soil with Poisson's ratio 1/3).
+SLOWEST_WAVE_FRACTION = 0.85
+
+
+def soil_line_step(soil: object, x: np.ndarray, points: ExcitationPoints) -> float:
+    """The frequency step, Hz, on which H_S at the excitation points is computed and then
+    interpolated: 1 / (16 tau_max), tau_max = r_max / (0.85 v_S,min) the longest travel time
+    from a point (r_max = sqrt(x_max^2 + y_max^2)); inf for a soil without velocities."""
+    slowest = slowest_shear_wave_velocity(soil)
+    if slowest is None:
+        return np.inf
+    r_max = float(np.hypot(np.max(x), np.max(np.abs(points.positions))))
+    return SLOWEST_WAVE_FRACTION * slowest / (SOIL_NODES_PER_PERIOD * r_max)
+
+
+def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
+    """H_S(sqrt(x^2 + y_j^2), f) on the source lines ``f`` (equally spaced), (n_x, n_j, n_f).
+
+    Where the lines are at least as coarse as :func:`soil_line_step`, the table is computed on
+    them (fast trains); on finer lines (slow trains, whose windows are long) it is computed on
+    the soil's step and interpolated by a cubic spline in f (real and imaginary parts), so that
+    the soil's work does not grow with the signal's length. Accuracy: the band levels of the
+    signal within 0.1 dB and the signal within 1 % rms of the direct evaluation (site W at 10 m/s
+    and at 1 m/s, benchmarks/bench_uncertainty.py --low-speed).
+    """
+    step = soil_line_step(soil, x, points)
+    if f.size < 4 or f[1] - f[0] >= step:
+        return point_transfer_table(soil, x, f, points)
+    count = int(np.ceil((f[-1] - f[0]) / step)) + 1
+    nodes = np.linspace(f[0], f[-1], count)
+    spline = CubicSpline(nodes, point_transfer_table(soil, x, nodes, points), axis=-1)
+    return spline(f)
 
 
 def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
