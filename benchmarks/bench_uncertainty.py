@@ -10,13 +10,21 @@ Prints, wall-clock on this machine (no assertion):
   KB_Fmax at 10 and 30 m, the exceedance of the night limits with their bootstrap 90 %
   intervals, the inputs by their RBD-FAST S1, and the run's time;
 - the whole command line (``railvib uncertainty``, a fresh process) for ``--compare`` samples on
-  1 and on 2 workers, and the speed-up.
+  1 and on 2 workers, and the speed-up;
+- with ``--low-speed``: one cold passage (site W, 30 m) in a fresh process with
+  ``RAILVIB_MODELS`` set to a copy of ``models/`` without ``tables/``, at 160 km/h and at
+  1 m/s: time and peak memory (ru_maxrss); and at 10 m/s the signal with the soil table
+  interpolated from the soil's step against the direct table (rms difference, largest band
+  level difference).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
+import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -97,17 +105,73 @@ def command_line(samples: int) -> None:
     )
 
 
+_PASSAGE = """
+import json, resource, sys, time
+import railvib
+started = time.perf_counter()
+railvib.passage_signal(scenario="site_w", speed=float(sys.argv[1]), distance=30.0, seed=1)
+seconds = time.perf_counter() - started
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({"seconds": seconds, "peak_MB": peak}))
+"""
+
+
+def low_speed() -> None:
+    models = Path(__file__).resolve().parent.parent / "models"
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / "models"
+        shutil.copytree(models, copy, ignore=shutil.ignore_patterns("tables"))
+        environment = {**os.environ, "RAILVIB_MODELS": str(copy)}
+        print("\none cold passage, site W, 30 m, fresh process, models without tables:")
+        for speed in (160 / 3.6, 1.0):
+            completed = subprocess.run(
+                [sys.executable, "-c", _PASSAGE, repr(speed)],
+                check=True, capture_output=True, text=True, env=environment,
+            )  # fmt: skip
+            figures = json.loads(completed.stdout)
+            print(
+                f"  {speed:7.3f} m/s: {figures['seconds']:.1f} s, peak {figures['peak_MB']:.0f} MB"
+            )
+    from railvib.engine import signal
+    from railvib.physics.bands import band_values_from_signal
+
+    arguments = {"scenario": "site_w", "speed": 10.0, "distance": 30.0, "seed": 1}
+    interpolated = np.asarray(railvib.passage_signal(**arguments).velocity)
+    railvib.clear_caches()
+    step, signal.soil_line_step = signal.soil_line_step, lambda *args: np.inf
+    try:
+        direct = np.asarray(railvib.passage_signal(**arguments).velocity)
+    finally:
+        signal.soil_line_step = step
+    rms = np.sqrt(np.mean((interpolated - direct) ** 2) / np.mean(direct**2))
+    bands_i = np.asarray(band_values_from_signal(interpolated, 1024.0))
+    bands_d = np.asarray(band_values_from_signal(direct, 1024.0))
+    live = bands_d > 0
+    decibels = np.max(np.abs(20 * np.log10(bands_i[live] / bands_d[live])))
+    print(
+        f"  10 m/s, interpolated against direct soil table: rms difference {rms:.1e}, "
+        f"largest band level difference {decibels:.4f} dB"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=64)
     parser.add_argument("--compare", type=int, default=16)
     parser.add_argument("--plot", type=Path)
+    parser.add_argument("--low-speed", action="store_true")
+    parser.add_argument("--only-low-speed", action="store_true")
     args = parser.parse_args()
+    if args.only_low_speed:
+        low_speed()
+        return
     np.set_printoptions(precision=4)
     one_sample()
     site_w(args.samples, args.plot)
     if args.compare:
         command_line(args.compare)
+    if args.low_speed:
+        low_speed()
 
 
 if __name__ == "__main__":
