@@ -199,7 +199,7 @@ def sweep(
     Parameters
     ----------
     speed : float or sequence of float
-        Train speeds, m/s, each in (0, 0.85 v_S,min of the scenario's soil).
+        Train speeds, m/s, each in [1, 0.85 v_S,min of the scenario's soil).
     distance : float or sequence of float
         Receiver distances from the track, m, > 0.
     stiffness_scatter : float or sequence of float

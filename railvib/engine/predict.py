@@ -168,8 +168,8 @@ def predict(
     Parameters
     ----------
     speed : float
-        Train speed v_T, m/s, > 0 and below 0.85 of the slowest shear-wave velocity of the soil
-        (the moving loads must be subsonic).
+        Train speed v_T, m/s, at least 1 (the FMU's lowest train_speed) and below 0.85 of the
+        slowest shear-wave velocity of the soil (the moving loads must be subsonic).
     stiffness_scatter : float
         q of formula 24, 1, in [0, 0.95]: support stiffness k_0 (1 + q·rand), rand ~ U(−1, 1).
     distance : float or array_like

@@ -237,7 +237,8 @@ def passage_signal(
     Parameters
     ----------
     speed : float
-        Train speed v_T, m/s (subsonic: below 0.85 of the slowest shear-wave velocity).
+        Train speed v_T, m/s, at least 1 and subsonic (below 0.85 of the slowest shear-wave
+        velocity).
     sampling_rate : float
         Samples per second f_s, Hz, above twice the upper edge of the highest band (563.7 Hz
         for 250 Hz) and at most 100 kHz.
@@ -493,9 +494,11 @@ def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.nd
     Where the lines are at least as coarse as :func:`soil_line_step`, the table is computed on
     them (fast trains); on finer lines (slow trains, whose windows are long) it is computed on
     the soil's step and interpolated by a cubic spline in f (real and imaginary parts), so that
-    the soil's work does not grow with the signal's length. Accuracy: the band levels of the
-    signal within 0.1 dB and the signal within 1 % rms of the direct evaluation (site W at 10 m/s
-    and at 1 m/s, benchmarks/bench_uncertainty.py --low-speed).
+    the soil's work does not grow with the signal's length. Accuracy against the direct table
+    (site W, 30 m, seed 1): at 10 m/s the signal differs by 6e-6 rms and its band levels by at
+    most 0.003 dB, at 1 m/s by 1.2e-6 rms and 1e-6 dB (``benchmarks/bench_uncertainty.py
+    --low-speed`` prints the 10 m/s figures); the spline's own error is 4e-4 of the table's
+    largest value on a half-space (tests/test_signal.py).
     """
     step = soil_line_step(soil, x, points)
     if f.size < 4 or f[1] - f[0] >= step:
