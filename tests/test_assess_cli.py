@@ -73,7 +73,7 @@ BAD = [
     (["--fta-category", "4"], ["--fta-category", "1, 2 or 3", "4"]),
     (["--ns-class", "E"], ["--ns-class", "A, B, C, D", "'E'"]),
     (["--sampling-rate", "100"], ["--sampling-rate", "(563.677, 100000] Hz", "100"]),
-    (["--speed-kmh", "-5"], ["--speed-kmh", "(0, ", "km/h"]),
+    (["--speed-kmh", "-5"], ["--speed-kmh", "[3.6, ", "km/h"]),
     (["--scatter", "2"], ["--scatter", "[0, 0.95]", "2"]),
     (["--plot", "kb.txt"], ["--plot", ".png", "kb.txt"]),
     (["--output", "missing/a.json"], ["--output", "does not exist", "missing"]),
