@@ -10,6 +10,7 @@ import dataclasses
 import importlib.util
 import math
 import os
+import tempfile
 from pathlib import Path
 
 from ..base.files import write_text_atomically
@@ -32,6 +33,7 @@ __all__ = [
     "train_speed",
     "with_soil",
     "write_atomically",
+    "write_dataset",
 ]
 
 
@@ -100,6 +102,7 @@ OPTIONAL_PACKAGES = {
     "dask": "sweep",
     "distributed": "sweep",
     "xarray": "sweep",
+    "SALib": "uncertainty",
 }
 
 
@@ -194,3 +197,16 @@ def add_speed(parser, *, nargs: str | None = None, default: str | None = None) -
         "--speed-kmh", type=finite, nargs=nargs, help=f"{option.help}{plural}, km/h{tail}"
     )
     group.add_argument("--speed", type=finite, nargs=nargs, help=f"{option.help}, m/s{plural}")
+
+
+def write_dataset(dataset, path: Path) -> None:
+    """Write an ``xarray.Dataset`` as NetCDF (scipy engine) through a temporary file in the
+    same folder, then rename: no half-written file is left behind."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent or ".", suffix=".nc.tmp")
+    os.close(handle)
+    try:
+        dataset.to_netcdf(temporary, engine="scipy")
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise

@@ -49,6 +49,8 @@ from .fit_cli import run as _fit
 from .plotting import new_figure, plot_band_spectrum, save_figure, third_octave_axes
 from .sweep_cli import add_parser as add_sweep
 from .sweep_cli import run as run_sweep
+from .uncertainty_cli import add_parser as add_uncertainty
+from .uncertainty_cli import run as run_uncertainty
 
 __all__ = ["main"]
 
@@ -76,6 +78,7 @@ def _parser() -> argparse.ArgumentParser:
 
     add_sweep(commands)
     _add_fit_parser(commands)
+    add_uncertainty(commands)
     return parser
 
 
@@ -170,6 +173,8 @@ def main(argv: list[str] | None = None) -> int:
             return run_sweep(args)
         if args.command == "fit-soil":
             return _fit(args)
+        if args.command == "uncertainty":
+            return run_uncertainty(args)
         return _figures(args)
     except ArgumentError as error:
         print(f"railvib: error: {_option_message(error, args)}", file=sys.stderr)

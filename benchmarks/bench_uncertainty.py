@@ -1,0 +1,178 @@
+"""Benchmark of ``railvib uncertainty`` on the uncertain site W (examples/uncertainty_site_w.toml).
+
+    python benchmarks/bench_uncertainty.py [--samples 64] [--compare 16] [--plot fan.png]
+
+Prints, wall-clock on this machine (no assertion):
+
+- the cost of one sample in this process: a cold prediction on a new layered soil at the
+  spec's distances, and the passages (one per distance) that follow it;
+- the site-W run on a local cluster of 2 workers (``--samples``, seed 1): P50 and P95 of
+  KB_Fmax at 10 and 30 m, the exceedance of the night limits with their bootstrap 90 %
+  intervals, the inputs by their RBD-FAST S1, and the run's time;
+- the whole command line (``railvib uncertainty``, a fresh process) for ``--compare`` samples on
+  1 and on 2 workers, and the speed-up;
+- with ``--low-speed``: one cold passage (site W, 30 m) in a fresh process with
+  ``RAILVIB_MODELS`` set to a copy of ``models/`` without ``tables/``, at 160 km/h and at
+  1 m/s: time and peak memory (ru_maxrss); and at 10 m/s the signal with the soil table
+  interpolated from the soil's step against the direct table (rms difference, largest band
+  level difference).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import railvib
+from railvib.analyses.uncertainty import uncertainty
+from railvib.analyses.uncertainty._summary import ranking
+
+SPEC = Path(__file__).resolve().parent.parent / "examples" / "uncertainty_site_w.toml"
+
+
+def one_sample() -> None:
+    scenario = railvib.load_scenario("site_w")
+    layer = dataclasses.replace(scenario.soil.layers[0], thickness=10.37)
+    soil = dataclasses.replace(scenario.soil, layers=(layer,))
+    started = time.perf_counter()
+    railvib.predict(scenario=scenario, soil=soil, speed=160 / 3.6, distance=[10.0, 30.0])
+    predicted = time.perf_counter()
+    for x in (10.0, 30.0):
+        railvib.passage_signal(scenario=scenario, soil=soil, speed=160 / 3.6, distance=x, seed=3)
+    passages = time.perf_counter()
+    print(
+        f"one sample in this process (new soil): predict at 10 and 30 m "
+        f"{predicted - started:.2f} s, 2 passages {passages - predicted:.2f} s, "
+        f"sample {passages - started:.2f} s"
+    )
+
+
+def site_w(samples: int, plot: Path | None) -> None:
+    result = uncertainty(SPEC, samples=samples, seed=1, workers=2)
+    s = result.summary
+    print(
+        f"\nsite W, {samples} samples on {result.workers} local workers: {result.seconds:.1f} s "
+        f"({result.seconds / samples:.2f} s per sample), {len(result.failures)} failed"
+    )
+    for message in list(result.failures.values())[:3]:
+        print(f"  {message}")
+    if len(result.failures) == samples:
+        return
+    for j, x in enumerate(s["distance_m"]):
+        print(
+            f"  {x:g} m: KB_Fmax P50 {s['kb_fmax']['p50'][j]:.3f}, "
+            f"P95 {s['kb_fmax']['p95'][j]:.3f};"
+            f" v_rms P50 {s['v_rms_m_per_s']['p50'][j] * 1e3:.3f} mm/s"
+        )
+        for key, fractions in s["exceedance"].items():
+            if "(night)" in key and "KB_FTr" not in key:
+                low, high = s["exceedance_interval"][key][j]
+                print(f"    {key:<34} {fractions[j]:.3f} [{low:.3f}, {high:.3f}]")
+        for output in ("kb_fmax", "v_rms_m_per_s"):
+            order = ranking(s["sensitivity"], output, j)
+            parts = ", ".join(f"{n} {s['sensitivity'][n][output]['S1'][j]:.2f}" for n in order)
+            print(f"    RBD-FAST S1 of {output}: {parts}")
+    if plot is not None:
+        from railvib.shells.uncertainty_cli import plot as draw
+
+        draw(result, plot)
+        print(f"  fan chart: {plot}")
+
+
+def command_line(samples: int) -> None:
+    seconds = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for workers in (1, 2):
+            started = time.perf_counter()
+            command = [sys.executable, "-m", "railvib.shells.cli", "uncertainty", str(SPEC),
+                       "--samples", str(samples), "--workers", str(workers), "--no-progress",
+                       "--format", "json"]  # fmt: skip
+            subprocess.run(command, check=True, cwd=folder, stdout=subprocess.DEVNULL)
+            seconds[workers] = time.perf_counter() - started
+    print(
+        f"\ncommand line, {samples} samples: 1 worker {seconds[1]:.1f} s, 2 workers "
+        f"{seconds[2]:.1f} s, speed-up {seconds[1] / seconds[2]:.2f}x"
+    )
+
+
+_PASSAGE = """
+import json, resource, sys, time
+import railvib
+started = time.perf_counter()
+railvib.passage_signal(scenario="site_w", speed=float(sys.argv[1]), distance=30.0, seed=1)
+seconds = time.perf_counter() - started
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({"seconds": seconds, "peak_MB": peak}))
+"""
+
+
+def low_speed() -> None:
+    models = Path(__file__).resolve().parent.parent / "models"
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / "models"
+        shutil.copytree(models, copy, ignore=shutil.ignore_patterns("tables"))
+        environment = {**os.environ, "RAILVIB_MODELS": str(copy)}
+        print("\none cold passage, site W, 30 m, fresh process, models without tables:")
+        for speed in (160 / 3.6, 1.0):
+            completed = subprocess.run(
+                [sys.executable, "-c", _PASSAGE, repr(speed)],
+                check=True, capture_output=True, text=True, env=environment,
+            )  # fmt: skip
+            figures = json.loads(completed.stdout)
+            print(
+                f"  {speed:7.3f} m/s: {figures['seconds']:.1f} s, peak {figures['peak_MB']:.0f} MB"
+            )
+    from railvib.engine import signal
+    from railvib.physics.bands import band_values_from_signal
+
+    arguments = {"scenario": "site_w", "speed": 10.0, "distance": 30.0, "seed": 1}
+    interpolated = np.asarray(railvib.passage_signal(**arguments).velocity)
+    railvib.clear_caches()
+    step, signal.soil_line_step = signal.soil_line_step, lambda *args: np.inf
+    try:
+        direct = np.asarray(railvib.passage_signal(**arguments).velocity)
+    finally:
+        signal.soil_line_step = step
+    rms = np.sqrt(np.mean((interpolated - direct) ** 2) / np.mean(direct**2))
+    bands_i = np.asarray(band_values_from_signal(interpolated, 1024.0))
+    bands_d = np.asarray(band_values_from_signal(direct, 1024.0))
+    live = bands_d > 0
+    decibels = np.max(np.abs(20 * np.log10(bands_i[live] / bands_d[live])))
+    print(
+        f"  10 m/s, interpolated against direct soil table: rms difference {rms:.1e}, "
+        f"largest band level difference {decibels:.4f} dB"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=64)
+    parser.add_argument("--compare", type=int, default=16)
+    parser.add_argument("--plot", type=Path)
+    parser.add_argument("--low-speed", action="store_true")
+    parser.add_argument("--only-low-speed", action="store_true")
+    args = parser.parse_args()
+    if args.only_low_speed:
+        low_speed()
+        return
+    np.set_printoptions(precision=4)
+    one_sample()
+    site_w(args.samples, args.plot)
+    if args.compare:
+        command_line(args.compare)
+    if args.low_speed:
+        low_speed()
+
+
+if __name__ == "__main__":
+    main()
