@@ -12,6 +12,7 @@ from ...base.progress import progress_function
 from ...base.validate import check_int, check_positive, check_range
 from ...io.transfer_data import DispersionData, TransferData
 from ...physics.soil import GRID_QUADRATURE, GridQuadrature, LayeredSoil
+from ..cluster import client, import_distributed
 from ._misfit import Problem, build_problem, steering_rows
 from ._parameters import DEFAULT_BOUNDS, LAYERS_RANGE, soil_space
 from ._search import GENERATIONS, Evaluator, delta_chi2, global_search, polish, region
@@ -107,9 +108,7 @@ def _distributed(workers, scheduler):
     process)."""
     if scheduler is None and (workers is None or workers <= 1):
         return _nothing()
-    from ..sweep import _client, _import_distributed  # deferred: dask is the sweep extra
-
-    return _client(_import_distributed(), workers, scheduler)
+    return client(import_distributed("railvib fit-soil"), workers, scheduler)
 
 
 def fit_problem(
