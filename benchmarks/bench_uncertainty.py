@@ -138,7 +138,7 @@ def low_speed() -> None:
     arguments = {"scenario": "site_w", "speed": 10.0, "distance": 30.0, "seed": 1}
     interpolated = np.asarray(railvib.passage_signal(**arguments).velocity)
     railvib.clear_caches()
-    step, signal.soil_line_step = signal.soil_line_step, lambda *args: np.inf
+    step, signal.soil_line_step = signal.soil_line_step, lambda *args: 0.0
     try:
         direct = np.asarray(railvib.passage_signal(**arguments).velocity)
     finally:

@@ -480,7 +480,8 @@ SLOWEST_WAVE_FRACTION = 0.85
 def soil_line_step(soil: object, x: np.ndarray, points: ExcitationPoints) -> float:
     """The frequency step, Hz, on which H_S at the excitation points is computed and then
     interpolated: 1 / (16 tau_max), tau_max = r_max / (0.85 v_S,min) the longest travel time
-    from a point (r_max = sqrt(x_max^2 + y_max^2)); inf for a soil without velocities."""
+    from a point (r_max = sqrt(x_max^2 + y_max^2)); inf for a soil without velocities (then
+    the table is computed on the lines themselves)."""
     slowest = slowest_shear_wave_velocity(soil)
     if slowest is None:
         return np.inf
@@ -501,9 +502,9 @@ def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.nd
     largest value on a half-space (tests/test_signal.py).
     """
     step = soil_line_step(soil, x, points)
-    if f.size < 4 or f[1] - f[0] >= step:
+    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
         return point_transfer_table(soil, x, f, points)
-    count = int(np.ceil((f[-1] - f[0]) / step)) + 1
+    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
     nodes = np.linspace(f[0], f[-1], count)
     spline = CubicSpline(nodes, point_transfer_table(soil, x, nodes, points), axis=-1)
     return spline(f)
