@@ -154,7 +154,7 @@ def plot(result, path: Path) -> None:
     count = len(distances)
     colours = matplotlib.colormaps["viridis"](np.linspace(0.0, 0.85, count))
     with matplotlib.rc_context({"legend.fontsize": 7, "axes.titlesize": 9}):
-        figure, axes = new_figure(width=7.0 + 2.0 * max(0, count - 2), height=8.0)
+        figure, axes = new_figure(width=max(8.0, 4.5 * count), height=8.0)
         figure.clear()
         grid = figure.add_gridspec(2, count, height_ratios=(1.3, 1.0))
         top = float(np.max(s["v_total_m_per_s"]["p95"])) * 1e3
