@@ -5,7 +5,6 @@ loads: :mod:`railvib.physics.excitation`).
 
 from __future__ import annotations
 
-import csv
 import math
 import tomllib
 from pathlib import Path
@@ -13,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..physics.excitation import AXLE_BOX_ACCELERATION_RANGE, LEVEL_RANGE, RoughnessSpectrum
+from ._csv import data_lines
 from .models import models_directory
 
 __all__ = ["load_roughness", "read_axle_box_csv", "read_roughness_csv", "roughness_names"]
@@ -85,17 +85,8 @@ def _csv_rows(path: Path, what: str):
     Blank lines and lines starting with ``#`` are skipped, and so is one header line before the
     first data line if its first field is not a number. Every error names file, line, column.
     """
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise ValueError(f"{what} file {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{what} file {str(path)!r} cannot be read: {error}") from None
     seen_data = header_done = False
-    for number, row in enumerate(csv.reader(text.splitlines()), start=1):
-        fields = [item.strip() for item in row]
-        if not fields or not any(fields) or fields[0].startswith("#"):
-            continue
+    for number, fields in data_lines(path, what):
         if not seen_data and not header_done and _number(fields[0]) is None:
             header_done = True
             continue

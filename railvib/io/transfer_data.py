@@ -22,12 +22,13 @@ unknown band kind, a row given twice, and data at one distance only.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ._csv import data_lines
 
 #: 1 µin/s per lbf in (m/s)/N: the reference of FTA's transfer mobility level.
 FTA_MOBILITY_REFERENCE = 25.4e-9 / 4.4482216152605
@@ -96,19 +97,6 @@ class DispersionData:
     source: str = ""
 
 
-def _lines(path: Path, what: str):
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise ValueError(f"{what} file {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{what} file {str(path)!r} cannot be read: {error}") from None
-    for number, row in enumerate(csv.reader(text.splitlines()), start=1):
-        fields = [item.strip() for item in row]
-        if fields and any(fields) and not fields[0].startswith("#"):
-            yield number, fields
-
-
 def _header(path: Path, rows, allowed: tuple[str, ...], what: str) -> tuple[int, list[str]]:
     try:
         number, names = next(rows)
@@ -171,7 +159,7 @@ def read_transfer_csv(path: object, *, bands: bool = False) -> TransferData:
         Naming the file, the line and the column of the first bad value.
     """
     path = Path(path)
-    rows = _lines(path, "transfer-function")
+    rows = data_lines(path, "transfer-function")
     header_line, names = _header(
         path, rows, (*_REQUIRED, *VALUE_COLUMNS, *_OPTIONAL), "transfer-function"
     )
@@ -278,7 +266,7 @@ def read_dispersion_csv(path: object) -> DispersionData:
         than two rows).
     """
     path = Path(path)
-    rows = _lines(path, "dispersion")
+    rows = data_lines(path, "dispersion")
     allowed = ("frequency_Hz", "phase_velocity_m_per_s", "std_m_per_s")
     header_line, names = _header(path, rows, allowed, "dispersion")
     for required in allowed[:2]:
