@@ -20,6 +20,7 @@ from ..io.models import load_soil
 
 __all__ = [
     "add_soil",
+    "add_cluster",
     "add_option",
     "add_speed",
     "case_options",
@@ -210,3 +211,14 @@ def write_dataset(dataset, path: Path) -> None:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+def add_cluster(parser, *, workers: str) -> None:
+    """Add where an analysis runs on Dask: ``--workers N`` local worker processes (``workers``
+    names the default, for the help text) or ``--scheduler ADDRESS`` of an existing cluster,
+    one of them."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument(
+        "--workers", type=integer, help=f"local Dask worker processes, >= 1 (default: {workers})"
+    )
+    group.add_argument("--scheduler", help="address of an existing Dask scheduler")

@@ -21,7 +21,14 @@ import numpy as np
 from ..analyses.fit import DEFAULT_BOUNDS, fit_soil
 from ..io.soil_toml import soil_dict, soil_toml
 from ..io.transfer_data import read_dispersion_csv, read_transfer_csv
-from .arguments import check_plot_path, check_writable, finite, integer, write_atomically
+from .arguments import (
+    add_cluster,
+    check_plot_path,
+    check_writable,
+    finite,
+    integer,
+    write_atomically,
+)
 from .plotting import save_figure
 
 _REFERENCES = {"compliance": "dB re 1 m/N", "mobility": "dB re 1 (m/s)/N",
@@ -94,9 +101,7 @@ def add_parser(commands) -> None:
         default=40,
         help="generations per restart, 5-1000 (default 40)",
     )
-    engine = fit.add_mutually_exclusive_group()
-    engine.add_argument("--workers", type=integer, help="local Dask worker processes (default 1)")
-    engine.add_argument("--scheduler", help="address of an existing Dask scheduler")
+    add_cluster(fit, workers="1, in this process")
     fit.add_argument("--format", choices=("table", "json"), default="table")
     fit.add_argument("--output", type=Path, help="write the fitted soil (TOML, models/soils)")
     fit.add_argument("--ensemble", type=Path, help="write the accepted models (JSON)")

@@ -20,6 +20,7 @@ from ..analyses.sweep import sweep
 from ..engine.case import check_speed
 from ..io.models import load_scenario
 from .arguments import (
+    add_cluster,
     add_option,
     add_soil,
     add_speed,
@@ -64,11 +65,7 @@ def add_parser(commands) -> None:
     sweep.add_argument(
         "--points-per-band", type=integer, default=16, help="in [1, 4096] (default 16)"
     )
-    engine = sweep.add_mutually_exclusive_group()
-    engine.add_argument(
-        "--workers", type=integer, help="local worker processes, >= 1 (default: CPU count)"
-    )
-    engine.add_argument("--scheduler", help="address of an existing Dask scheduler")
+    add_cluster(sweep, workers="the CPU count")
     sweep.add_argument("--fmu", type=Path, help="run the cases through this FMU (fmpy)")
     sweep.add_argument("--output", type=Path, help="CSV file (default: stdout)")
     sweep.add_argument("--netcdf", type=Path, help="also write a NetCDF file (needs xarray)")

@@ -23,6 +23,7 @@ import numpy as np
 from ..analyses.uncertainty import uncertainty
 from ..analyses.uncertainty._summary import ranking
 from .arguments import (
+    add_cluster,
     check_plot_path,
     check_writable,
     integer,
@@ -47,11 +48,7 @@ def add_parser(commands) -> None:
     p.add_argument("spec", type=Path, help="the spec TOML file")
     p.add_argument("--samples", type=integer, default=64, help="samples, [2, 100000] (64)")
     p.add_argument("--seed", type=integer, default=1, help="seed of samples and passages (1)")
-    engine = p.add_mutually_exclusive_group()
-    engine.add_argument(
-        "--workers", type=integer, help="local worker processes, >= 1 (default: CPU count)"
-    )
-    engine.add_argument("--scheduler", help="address of an existing Dask scheduler")
+    add_cluster(p, workers="the CPU count")
     p.add_argument(
         "--soil-ensemble", type=Path, help="the soil from railvib fit-soil --ensemble FILE"
     )
