@@ -335,7 +335,7 @@ def test_dispersion_approximation_holds_at_low_and_high_frequencies(figure_a1):
 
 
 def test_point_load_tables_of_nearby_distance_sets_share_their_grid():
-    """Tables for distance sets whose largest distances round to the same 2^(k/4) m share the
+    """Tables for distance sets whose largest distances round to the same 2^(k/2) m share the
     distance-independent part of the integral; a value does not depend on the set it is
     computed in beyond the quadrature's accuracy (1e-5)."""
     from railvib.base.memo import CACHE
@@ -346,8 +346,8 @@ def test_point_load_tables_of_nearby_distance_sets_share_their_grid():
         halfspace=HalfSpace(shear_wave_velocity=500.0),
     )
     f = np.linspace(2.0, 120.0, 40)
-    assert snapped_radius(21.0) == snapped_radius(22.5) == 2.0**4.5
-    assert snapped_radius(16.0) == 16.0
+    assert snapped_radius(16.5) == snapped_radius(22.5) == 2.0**4.5
+    assert snapped_radius(16.0) == 16.0 and snapped_radius(50.8) == snapped_radius(58.1) == 64.0
     railvib.clear_caches()
     together = soil.point_load_transfer(np.array([3.0, 21.0])[:, None], f[None, :])
     alone = soil.point_load_transfer(np.array([[22.5], [21.0]]), f[None, :])
@@ -356,3 +356,41 @@ def test_point_load_tables_of_nearby_distance_sets_share_their_grid():
     np.testing.assert_allclose(alone[1], together[1], rtol=1e-12)  # same grid: same numbers
     other = soil.point_load_transfer(np.array([[21.0], [40.0]]), f[None, :])  # another grid
     assert np.max(np.abs(other[0] / together[1] - 1.0)) < 1e-5
+
+
+@pytest.mark.parametrize("thickness", [3.0, 11.0])
+def test_interpolated_point_integrand_matches_evaluation_at_every_node(thickness):
+    """Outside each frequency's pole window the point-load remainder is interpolated
+    (POINT_SMOOTHING); against evaluating H_zz at every node of the same grid (the route of
+    ``smoothing=None``), H_S agrees to 5e-9 at 3–64 m and 0.3–282 Hz for a thin and a thick
+    layer over a stiff half-space, and that route needs at least twice as many H_zz values."""
+    from railvib.physics.soil import _hankel, _soils
+    from railvib.physics.soil._settings import DEFAULT_QUADRATURE
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=thickness, shear_wave_velocity=270.0),),
+        halfspace=HalfSpace(shear_wave_velocity=1000.0),
+    )
+    f = np.concatenate((np.arange(1, 846, 7) / 3.0, [282.0]))
+    model = soil._spectral_model(2.0 * np.pi * f)
+    r = np.array([3.0, 10.0, 30.0, 45.0, 64.0])
+    counted = []
+    original = _soils.layered_compliance
+
+    def counting(xi, omega, layers, halfspace):
+        counted[-1] += np.broadcast(xi, omega).size
+        return original(xi, omega, layers, halfspace)
+
+    tables = []
+    for smoothing in (None, _hankel.POINT_SMOOTHING):
+        counted.append(0)
+        _soils.layered_compliance = counting
+        try:
+            integrands = _hankel.remainder_integrands(model, DEFAULT_QUADRATURE, 64.0, smoothing)
+        finally:
+            _soils.layered_compliance = original
+        tables.append(_hankel.point_load_table(model, r, DEFAULT_QUADRATURE, integrands))
+    direct, smoothed = tables
+    assert np.all(np.isfinite(smoothed))
+    assert np.max(np.abs(smoothed / direct - 1.0)) < 5e-9
+    assert counted[0] > 2 * counted[1]

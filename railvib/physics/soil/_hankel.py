@@ -10,7 +10,7 @@ Method
    t(ξ) = asinh(ξ/ξ_c)/ε + ξ/Δ, nodes at t = 0, 1, 2, …, weights dξ/dt, ξ_c a quarter of the
    smallest wavenumber ω_min/v_P,max. The step is thus ε·ξ (relative) at small ξ, where the
    poles and branch points of low frequencies lie, and at most Δ = 2π/(n_J r_max) (n_J = 4
-   nodes per period of J₀ at the largest distance, rounded up to 2^(k/4) m so that nearby
+   nodes per period of J₀ at the largest distance, rounded up to 2^(k/2) m so that nearby
    distance sets share the grid) at large ξ. The integrand is analytic in a
    strip about the real axis whose width is set by the damping (poles and branch points lie
    about D·ξ below the axis), so the trapezoidal rule converges like exp(−2πD/ε); ε = D/3 (at
@@ -35,7 +35,7 @@ import numpy as np
 from scipy import special
 
 from ._settings import Quadrature
-from ._spectral import SpectralModel, frequency_chunks, taper
+from ._spectral import Smoothing, SpectralModel, frequency_chunks, tabulate_remainder, taper
 
 
 def wavenumber_map(xi: np.ndarray, centre: float, step: float, period: float) -> np.ndarray:
@@ -75,17 +75,37 @@ def relative_step(model: SpectralModel, settings: Quadrature) -> float:
 
 
 def snapped_radius(r_max: float) -> float:
-    """``r_max`` rounded up to 2^(k/4) m: the distance a point-load grid is made for, so that
-    tables of nearby distance sets share one grid (at most 19 % finer than they need)."""
-    return float(2.0 ** (np.ceil(4.0 * np.log2(r_max) - 1e-9) / 4.0))
+    """``r_max`` rounded up to 2^(k/2) m: the distance a point-load grid is made for, so that
+    tables of nearby distance sets share one grid (at most 41 % finer than they need). A
+    prediction's receivers and the passages at each of them then share it too: excitation
+    points spanning ±50 m give r_max in (50, 64] m for every receiver closer than 40 m."""
+    return float(2.0 ** (np.ceil(2.0 * np.log2(r_max) - 1e-9) / 2.0))
+
+
+#: Interpolation of the remainder outside each frequency's pole window (8-point Lagrange in
+#: ln ξ on a 2 % grid): H_S changes by at most 2e-9 (median 5e-13) against evaluating it at
+#: every node, site W, 3–64 m, 0.3–282 Hz (tests/test_soil.py), with 2.5 times fewer
+#: evaluations of a layered soil's H_zz.
+POINT_SMOOTHING = Smoothing(step=0.02, points=8)
+#: Below this multiple of the grid's centre ξ_c (where the nodes turn from geometric to
+#: uniform) the remainder is evaluated at every node.
+DIRECT_BELOW = 4.0
 
 
 def remainder_integrands(
-    model: SpectralModel, settings: Quadrature, r_max: float
+    model: SpectralModel,
+    settings: Quadrature,
+    r_max: float,
+    smoothing: Smoothing | None = POINT_SMOOTHING,
 ) -> tuple[np.ndarray, tuple[tuple[np.ndarray, np.ndarray], ...]]:
     """The wavenumber grid for distances up to ``r_max`` (m) and, per chunk of frequencies,
     (frequency indices, w_n · taper · ξ_n (H_zz − closed-form parts) on the chunk's nodes):
-    everything of the point-load integral that does not depend on the distance."""
+    everything of the point-load integral that does not depend on the distance.
+
+    The remainder is evaluated at the nodes of each frequency's pole window and interpolated
+    elsewhere (``smoothing``, :func:`._spectral.tabulate_remainder`); ``smoothing=None``
+    evaluates it at every node (the reference of the tests).
+    """
     step = relative_step(model, settings)
     centre = 0.25 * float(np.min(model.k_low))
     period = 2.0 * np.pi / (settings.points_per_period * r_max)
@@ -94,9 +114,21 @@ def remainder_integrands(
     chunks = []
     for index in frequency_chunks(xi, limits):
         live = int(np.searchsorted(xi, limits[index[-1]], side="right"))
-        nodes = xi[:live, None]
-        weighted = model.weighted_remainder(nodes, index)
-        chunks.append((index, (weights[:live, None] * taper(nodes / limits[index])) * weighted))
+        nodes = xi[:live]
+        if smoothing is None:
+            tapered = model.weighted_remainder(nodes[:, None], index)
+            tapered = tapered * taper(nodes[:, None] / limits[index])
+        else:
+            tapered = tabulate_remainder(
+                model,
+                nodes,
+                limits,
+                index,
+                direct_below=DIRECT_BELOW * centre,
+                weighted=True,
+                smoothing=smoothing,
+            )
+        chunks.append((index, weights[:live, None] * tapered))
     return xi, tuple(chunks)
 
 

@@ -33,6 +33,7 @@ import numpy as np
 
 from ._halfspace import halfspace_compliance
 from ._media import Medium, vertical_wavenumber
+from ._spectral import KERNEL_CHUNK
 
 _DECOUPLED = 18.0
 
@@ -216,7 +217,9 @@ def layered_compliance(
 
     Where the top layer's waves decay over its thickness by more than e^{−18}
     (Re ν_S h > 18, Re ν_S ≤ Re ν_P there), the deeper media change H_zz by less than
-    e^{−2·18} relative: the top layer's closed-form half-space compliance is used.
+    e^{−2·18} relative: the top layer's closed-form half-space compliance is used. The pairs
+    are evaluated in blocks of :data:`._spectral.KERNEL_CHUNK` (faster in the CPU's cache; the
+    values do not depend on it).
     """
     xi, omega = np.broadcast_arrays(np.asarray(xi, dtype=float), np.asarray(omega, dtype=float))
     if not layers:
@@ -227,6 +230,11 @@ def layered_compliance(
     result = np.empty(xi.shape, dtype=complex)
     result[decoupled] = halfspace_compliance(xi[decoupled], omega[decoupled], top)
     coupled = ~decoupled
-    stiffness = layered_stiffness(xi[coupled], omega[coupled], layers, halfspace)
-    result[coupled] = stiffness.zz_of_inverse()
+    xi_coupled, omega_coupled = xi[coupled], omega[coupled]
+    values = np.empty(xi_coupled.shape, dtype=complex)
+    for start in range(0, xi_coupled.size, KERNEL_CHUNK):
+        part = slice(start, start + KERNEL_CHUNK)
+        stiffness = layered_stiffness(xi_coupled[part], omega_coupled[part], layers, halfspace)
+        values[part] = stiffness.zz_of_inverse()
+    result[coupled] = values
     return result

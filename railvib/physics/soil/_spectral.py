@@ -30,6 +30,10 @@ from ._media import Medium
 
 ComplianceFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
 _CHUNK_ELEMENTS = 400_000
+#: Pairs (ξ, ω) per evaluation of the kernel in :func:`_flat_remainder`: its long chains of
+#: complex operations run about 1.7 times faster when their temporaries stay in the CPU's cache
+#: (128 kB each) than on arrays of 400 000 (the results do not depend on it).
+KERNEL_CHUNK = 8_192
 
 
 def expansion_coefficients(gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -159,11 +163,12 @@ def taper(x: np.ndarray) -> np.ndarray:
     In between, with u = 2(1 − x): e^{−1/u} / (e^{−1/u} + e^{−1/(1−u)}).
     """
     u = np.clip(2.0 * (1.0 - np.asarray(x, dtype=float)), 0.0, 1.0)
+    window = (u >= 1.0).astype(float)
     inside = (u > 0.0) & (u < 1.0)
-    safe = np.where(inside, u, 0.5)
-    rising = np.exp(-1.0 / safe)
-    window = rising / (rising + np.exp(-1.0 / (1.0 - safe)))
-    return np.where(inside, window, np.where(u >= 1.0, 1.0, 0.0))
+    ramp = u[inside]
+    rising = np.exp(-1.0 / ramp)
+    window[inside] = rising / (rising + np.exp(-1.0 / (1.0 - ramp)))
+    return window
 
 
 def slice_medium(medium: Medium, index: np.ndarray) -> Medium:
@@ -181,6 +186,7 @@ def tabulate_remainder(
     *,
     direct_below: float,
     weighted: bool = False,
+    smoothing: Smoothing | None = None,
 ) -> np.ndarray:
     """ΔH(ξ_n, ω[which]) · taper(ξ_n / limits), (n, len(which)), m³/N (ξ ΔH, m²/N, if
     ``weighted``: then ξ = 0 is allowed). ``nodes`` ascending, ``limits`` per model frequency.
@@ -199,13 +205,14 @@ def tabulate_remainder(
     """
     if model.pole is not None:  # the half-space's closed form is cheaper than interpolation
         return _direct_columns(model, nodes, limits, which, weighted)
+    smoothing = STRIP_SMOOTHING if smoothing is None else smoothing
     values = np.zeros((nodes.size, which.size), dtype=complex)
     keep = np.flatnonzero(limits[which] > 0.0)
     if keep.size == 0 or nodes.size == 0:
         return values
     index = which[keep]
     live = np.searchsorted(nodes, limits[index], side="right")
-    margin = (1.0 + SMOOTH_STEP) ** 3
+    margin = smoothing.margin
     window_low = _WINDOW[0] * model.k_low[index]
     window_high = _WINDOW[1] * model.k_high[index]
     x = nodes[:, None]
@@ -213,7 +220,7 @@ def tabulate_remainder(
     inside = (x >= window_low / margin) & (x <= window_high * margin)
     direct = alive & ((x < direct_below) | inside)
     smooth = alive & ~direct
-    grid = _smooth_grid(nodes, direct_below) if np.any(smooth) else np.zeros(0)
+    grid = _smooth_grid(nodes, direct_below, smoothing) if np.any(smooth) else np.zeros(0)
     top = nodes[np.maximum(live - 1, 0)] * margin
     g = grid[:, None]
     needed = (g <= window_low) | ((g >= window_high) & (g <= top))
@@ -227,7 +234,7 @@ def tabulate_remainder(
     if grid_row.size:
         coarse = np.zeros((grid.size, keep.size), dtype=complex)
         coarse[grid_row, grid_column] = flat[node_row.size :]
-        interpolated = _log_interpolation_matrix(grid, nodes) @ coarse
+        interpolated = _log_interpolation_matrix(grid, nodes, smoothing.points) @ coarse
         rows, columns = np.nonzero(smooth)
         values[rows, keep[columns]] = interpolated[rows, columns]
     values[:, keep] *= taper(x / limits[index][None, :])
@@ -236,6 +243,28 @@ def tabulate_remainder(
 
 SMOOTH_STEP = 0.02
 _WINDOW = (0.5, 2.0)
+
+
+@dataclass(frozen=True)
+class Smoothing:
+    """The interpolation of :func:`tabulate_remainder` outside each frequency's pole window:
+    Lagrange polynomials of ``points`` nodes on a geometric grid of relative ``step``.
+
+    The error is about (ln(1 + step) / 0.63)^points of the local remainder (the nearest
+    singularity at least ln 1.87 = 0.63 away in ln ξ).
+    """
+
+    step: float
+    points: int
+
+    @property
+    def margin(self) -> float:
+        """Factor by which the window is widened: the stencil's reach beyond a node."""
+        return (1.0 + self.step) ** (self.points // 2 + 1)
+
+
+#: The strip's: 2 %, cubic (error about 1e-6 of the local remainder).
+STRIP_SMOOTHING = Smoothing(step=SMOOTH_STEP, points=4)
 
 
 def _direct_columns(model, nodes, limits, which, weighted) -> np.ndarray:
@@ -271,33 +300,42 @@ def frequency_chunks(nodes: np.ndarray, sorted_limits: np.ndarray):
         start = stop
 
 
-def _smooth_grid(nodes: np.ndarray, low: float) -> np.ndarray:
-    """Geometric grid of step SMOOTH_STEP from ``low`` to the last node, 3 steps beyond."""
-    margin = (1.0 + SMOOTH_STEP) ** 3
+def _smooth_grid(nodes: np.ndarray, low: float, smoothing: Smoothing) -> np.ndarray:
+    """Geometric grid of the smoothing's step from ``low`` to the last node, its margin beyond."""
+    margin = smoothing.margin
     low = max(low, nodes[nodes > 0.0][0]) / margin
     high = nodes[-1] * margin
-    count = int(np.ceil(np.log(high / low) / np.log1p(SMOOTH_STEP))) + 1
-    return np.geomspace(low, high, max(count, 4))
+    count = int(np.ceil(np.log(high / low) / np.log1p(smoothing.step))) + 1
+    return np.geomspace(low, high, max(count, smoothing.points))
 
 
-def _log_interpolation_matrix(grid: np.ndarray, x: np.ndarray) -> sparse.csr_matrix:
-    """Sparse (len(x), len(grid)) matrix of cubic Lagrange interpolation in ln ξ on the
-    geometric ``grid`` (uniform in ln ξ): 4 weights per point, from its stencil's position."""
+def _log_interpolation_matrix(
+    grid: np.ndarray, x: np.ndarray, points: int = 4
+) -> sparse.csr_matrix:
+    """Sparse (len(x), len(grid)) matrix of Lagrange interpolation of ``points`` nodes in ln ξ on
+    the geometric ``grid`` (uniform in ln ξ): the weights from each point's stencil position."""
     step = np.log(grid[1] / grid[0])
     position = np.log(np.clip(x, grid[0], grid[-1]) / grid[0]) / step
-    start = np.clip(np.floor(position).astype(int) - 1, 0, grid.size - 4)
+    start = np.clip(np.floor(position).astype(int) - (points // 2 - 1), 0, grid.size - points)
     u = position - start
-    weights = np.stack(
-        (
-            -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
-            u * (u - 2.0) * (u - 3.0) / 2.0,
-            -u * (u - 1.0) * (u - 3.0) / 2.0,
-            u * (u - 1.0) * (u - 2.0) / 6.0,
-        ),
-        axis=1,
-    )
-    columns = start[:, None] + np.arange(4)[None, :]
-    rows = np.repeat(np.arange(x.size), 4)
+    if points == 4:
+        weights = np.stack(
+            (
+                -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
+                u * (u - 2.0) * (u - 3.0) / 2.0,
+                -u * (u - 1.0) * (u - 3.0) / 2.0,
+                u * (u - 1.0) * (u - 2.0) / 6.0,
+            ),
+            axis=1,
+        )
+    else:
+        weights = np.ones((x.size, points))
+        for k in range(points):
+            for m in range(points):
+                if m != k:
+                    weights[:, k] *= (u - m) / (k - m)
+    columns = start[:, None] + np.arange(points)[None, :]
+    rows = np.repeat(np.arange(x.size), points)
     return sparse.csr_matrix((weights.ravel(), (rows, columns.ravel())), shape=(x.size, grid.size))
 
 
@@ -305,7 +343,7 @@ def _flat_remainder(model, xi: np.ndarray, index: np.ndarray, weighted: bool) ->
     """ΔH (or ξ ΔH) at the pairs (ξ[k], ω[index[k]]), in blocks of bounded memory."""
     function = model.weighted_remainder if weighted else model.remainder
     result = np.empty(xi.size, dtype=complex)
-    for start in range(0, xi.size, _CHUNK_ELEMENTS):
-        part = slice(start, start + _CHUNK_ELEMENTS)
+    for start in range(0, xi.size, KERNEL_CHUNK):
+        part = slice(start, start + KERNEL_CHUNK)
         result[part] = function(xi[None, part], index[part])[0]
     return result
