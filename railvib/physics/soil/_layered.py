@@ -99,18 +99,19 @@ def _waves(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> _Waves:
     nu_s = vertical_wavenumber(xi2, s)
     nu_sum = nu_p + nu_s
     delta = s * (1.0 - gamma) / nu_sum
-    ratio = nu_sum / (1.0 - gamma)
+    ratio = nu_sum * (1.0 / (1.0 - gamma))
     shear_term = modulus * (2.0 * xi2 - s)
     bending = (-2.0 * modulus) * xi  # −2G*ξ
-    p_side, s_side = xi + nu_p, xi + nu_s
+    # the two reciprocals 1/(ξ + ν) serve all four entries (divisions are the costly part)
+    p_inverse, s_inverse = 1.0 / (xi + nu_p), 1.0 / (xi + nu_s)
     ratio_g = modulus * ratio
     p_column = (xi, -nu_p, bending * nu_p, shear_term)
     s_column = (-nu_s, xi, shear_term, bending * nu_s)
     regular_column = (
-        ratio / s_side,
-        gamma * ratio / p_side,
-        ratio_g * (2.0 * gamma * xi / p_side - 1.0),
-        ratio_g * (2.0 * xi / s_side - 1.0),
+        ratio * s_inverse,
+        (gamma * ratio) * p_inverse,
+        ratio_g * ((2.0 * gamma) * xi * p_inverse - 1.0),
+        ratio_g * (2.0 * xi * s_inverse - 1.0),
     )
     return _Waves(xi, nu_p, nu_s, delta, modulus, shear_term, p_column, s_column, regular_column)
 
@@ -148,11 +149,12 @@ def _exp_difference(waves: _Waves, distance: float, decay: np.ndarray) -> np.nda
     return result
 
 
-def _negative_product_with_inverse(t: tuple, u: tuple) -> Mat2:
-    """−T U⁻¹ for 2×2 fields given as entry tuples (a, b, c, d), one reciprocal of det U."""
+def _negative_product_with_inverse(t: tuple, u: tuple, factor: float = 1.0) -> Mat2:
+    """−``factor`` T U⁻¹ for 2×2 fields given as entry tuples (a, b, c, d), one reciprocal of
+    det U."""
     ua, ub, uc, ud = u
     ta, tb, tc, td = t
-    scale = -1.0 / (ua * ud - ub * uc)
+    scale = -factor / (ua * ud - ub * uc)
     return Mat2(
         (ta * ud - tb * uc) * scale,
         (tb * ua - ta * ub) * scale,
@@ -187,15 +189,17 @@ def layer_stiffness_blocks(xi: np.ndarray, omega: np.ndarray, medium: Medium) ->
     one_plus, one_minus = 1.0 + decay, 1.0 - decay
     a = [r[i] * one_plus + s[i] * difference for i in range(4)]
     b = [r[i] * one_minus - s[i] * difference for i in range(4)]
-    plus = _negative_product_with_inverse(
+    half_plus = _negative_product_with_inverse(
         (p[2] * one_minus, b[2], p[3] * one_plus, a[3]),
         (p[0] * one_plus, a[0], p[1] * one_minus, b[1]),
+        0.5,
     )
-    minus = _negative_product_with_inverse(
+    half_minus = _negative_product_with_inverse(
         (p[2] * one_plus, a[2], p[3] * one_minus, b[3]),
         (p[0] * one_minus, b[0], p[1] * one_plus, a[1]),
+        0.5,
     )
-    return (plus + minus).scale(0.5), (plus - minus).scale(0.5)
+    return half_plus + half_minus, half_plus - half_minus
 
 
 def layered_stiffness(
