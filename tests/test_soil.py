@@ -362,8 +362,8 @@ def test_point_load_tables_of_nearby_distance_sets_share_their_grid():
 def test_interpolated_point_integrand_matches_evaluation_at_every_node(thickness):
     """Outside each frequency's pole window the point-load remainder is interpolated
     (POINT_SMOOTHING); against evaluating H_zz at every node of the same grid (the route of
-    ``smoothing=None``), H_S agrees to 5e-9 at 3–64 m and 0.3–282 Hz for a thin and a thick
-    layer over a stiff half-space, and that route needs at least twice as many H_zz values."""
+    ``smoothing=None``), H_S agrees to 5e-10 at 3–64 m and 0.3–282 Hz for a thin and a thick
+    layer over a stiff half-space, and that route needs at least 3 times as many H_zz values."""
     from railvib.physics.soil import _hankel, _soils
     from railvib.physics.soil._settings import DEFAULT_QUADRATURE
 
@@ -392,5 +392,5 @@ def test_interpolated_point_integrand_matches_evaluation_at_every_node(thickness
         tables.append(_hankel.point_load_table(model, r, DEFAULT_QUADRATURE, integrands))
     direct, smoothed = tables
     assert np.all(np.isfinite(smoothed))
-    assert np.max(np.abs(smoothed / direct - 1.0)) < 5e-9
-    assert counted[0] > 2 * counted[1]
+    assert np.max(np.abs(smoothed / direct - 1.0)) < 5e-10
+    assert counted[0] > 3 * counted[1]

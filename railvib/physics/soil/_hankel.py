@@ -17,7 +17,10 @@ Method
    most 1 %; for a half-space, whose pole is subtracted, D is taken as at least 0.0075) gives
    a quadrature error below 1e-8. Undamped branch points of a half-space converge
    algebraically (about ε^1.5; D = 0 reaches 1e-4). The remainder is tapered off smoothly
-   (C^∞ window) between ½ and 1 of ξ_max(ω) = max(12 ω/v_S,min, 20/h_top).
+   (C^∞ window) between ½ and 1 of ξ_max(ω) = max(12 ω/v_S,min, 20/h_top). For a layered
+   soil H_zz is evaluated only at the nodes of each frequency's pole window
+   [0.8 ω/v_P,max, 2.2 ω/v_S,min]; above it the remainder is interpolated from a 1 % grid,
+   below it by Chebyshev polynomials in ξ² (:data:`POINT_SMOOTHING`; 1e-10 of H_S).
 3. With one grid, the integral for all distances and frequencies is one product
    J₀(r ξᵀ) · (weights · ξ · remainder): no loop over (r, f) pairs. The second factor does not
    depend on the distances and is cached per soil, frequencies and grid: a table for another
@@ -82,11 +85,12 @@ def snapped_radius(r_max: float) -> float:
     return float(2.0 ** (np.ceil(2.0 * np.log2(r_max) - 1e-9) / 2.0))
 
 
-#: Interpolation of the remainder outside each frequency's pole window (8-point Lagrange in
-#: ln ξ on a 2 % grid): H_S changes by at most 2e-9 (median 5e-13) against evaluating it at
-#: every node, site W, 3–64 m, 0.3–282 Hz (tests/test_soil.py), with 2.5 times fewer
+#: Interpolation of the remainder outside each frequency's pole window: above it 8-point
+#: Lagrange in ln ξ on a 1 % grid, below 0.8 ω/v_P,max Chebyshev in ξ² (24 points). H_S
+#: changes by at most 1e-10 (median 1e-14) against evaluating the remainder at every node,
+#: site W and a 3 m layer, 3–64 m, 0.3–282 Hz (tests/test_soil.py), with 4 times fewer
 #: evaluations of a layered soil's H_zz.
-POINT_SMOOTHING = Smoothing(step=0.02, points=8)
+POINT_SMOOTHING = Smoothing(step=0.01, points=8, low_points=24)
 #: Below this multiple of the grid's centre ξ_c (where the nodes turn from geometric to
 #: uniform) the remainder is evaluated at every node.
 DIRECT_BELOW = 4.0

@@ -219,11 +219,16 @@ def tabulate_remainder(
     alive = np.arange(nodes.size)[:, None] < live[None, :]
     inside = (x >= window_low / margin) & (x <= window_high * margin)
     direct = alive & ((x < direct_below) | inside)
-    smooth = alive & ~direct
+    low = np.zeros_like(direct)
+    if smoothing.low_points:
+        low, direct = _chebyshev_split(model, x, alive, index, window_high * margin, smoothing)
+    smooth = alive & ~direct & ~low
     grid = _smooth_grid(nodes, direct_below, smoothing) if np.any(smooth) else np.zeros(0)
     top = nodes[np.maximum(live - 1, 0)] * margin
     g = grid[:, None]
-    needed = (g <= window_low) | ((g >= window_high) & (g <= top))
+    needed = (g >= window_high) & (g <= top)
+    if not smoothing.low_points:
+        needed |= g <= window_low
     needed &= np.any(smooth, axis=0)[None, :]
     node_row, node_column = np.nonzero(direct)
     grid_row, grid_column = np.nonzero(needed)
@@ -237,8 +242,63 @@ def tabulate_remainder(
         interpolated = _log_interpolation_matrix(grid, nodes, smoothing.points) @ coarse
         rows, columns = np.nonzero(smooth)
         values[rows, keep[columns]] = interpolated[rows, columns]
+    if np.any(low):
+        counts = np.count_nonzero(low, axis=0)  # each column's region is a prefix of the nodes
+        used = np.flatnonzero(counts)
+        edge = smoothing.low_edge * model.k_low[index[used]]
+        lows = _chebyshev_low(model, nodes, counts[used], index[used], edge, smoothing, weighted)
+        for column, count, low_values in zip(keep[used], counts[used], lows, strict=True):
+            values[:count, column] = low_values
     values[:, keep] *= taper(x / limits[index][None, :])
     return values
+
+
+def _chebyshev_split(model, x, alive, index, upper, smoothing):
+    """(low, direct) masks of :func:`tabulate_remainder` with a Chebyshev region: the nodes
+    below ``low_edge`` ω/v_P,max of each frequency whose column has more of them than twice
+    the Chebyshev points are interpolated, every other node up to ``upper`` is evaluated."""
+    edge = smoothing.low_edge * model.k_low[index]
+    below = alive & (x < edge[None, :])
+    worth = np.count_nonzero(below, axis=0) > 2 * smoothing.low_points
+    low = below & worth[None, :]
+    direct = alive & ~low & (x <= upper[None, :])
+    return low, direct
+
+
+def _chebyshev_low(model, nodes, counts, index, edge, smoothing, weighted) -> list:
+    """ΔH (ξ ΔH if ``weighted``) at the first ``counts[j]`` nodes (all below ``edge[j]``) for
+    the frequencies ω[index[j]], by Chebyshev interpolation in t = ξ² on [0, edge²] of each
+    (``smoothing.low_points`` points of the first kind, barycentric formula).
+
+    ΔH is even and analytic in ξ; as a function of t its nearest singularity is the branch
+    point t = (ω/v_P,max)² (the other branch points and the closed-form parts' −κ² are
+    farther), at s = 2t/edge² − 1 = 2/0.8² − 1 = 2.125 for ``edge`` = 0.8 ω/v_P,max: the
+    interpolation converges like ρ^−n, ρ = 2.125 + sqrt(2.125² − 1) = 4.0 (24 points:
+    about 4e-15 of the largest ΔH on the interval).
+    """
+    points = smoothing.low_points
+    order = np.arange(points)
+    angle = (2 * order + 1) * np.pi / (2 * points)
+    unit = np.cos(angle)  # Chebyshev points of the first kind in (−1, 1)
+    weights = np.where(order % 2 == 0, 1.0, -1.0) * np.sin(angle)
+    span = edge**2
+    t = 0.5 * span[:, None] * (1.0 + unit[None, :])  # (n_columns, points), all > 0
+    samples = _flat_remainder(
+        model, np.sqrt(t).ravel(), np.repeat(index, points), weighted=False
+    ).reshape(t.shape)
+    pairs = np.ascontiguousarray(samples).view(np.float64).reshape(samples.shape + (2,))
+    squares = nodes * nodes
+    result = []
+    for j, count in enumerate(counts):
+        s = (2.0 / span[j]) * squares[:count] - 1.0
+        difference = s[:, None] - unit[None, :]
+        exact = difference == 0.0
+        kernel = weights / np.where(exact, 1.0, difference)
+        hit = np.any(exact, axis=1)
+        kernel[hit] = exact[hit]  # a node on a Chebyshev point takes its sample
+        value = (kernel @ pairs[j]).view(complex)[:, 0] / kernel.sum(axis=1)
+        result.append(value * nodes[:count] if weighted else value)
+    return result
 
 
 SMOOTH_STEP = 0.02
@@ -251,11 +311,15 @@ class Smoothing:
     Lagrange polynomials of ``points`` nodes on a geometric grid of relative ``step``.
 
     The error is about (ln(1 + step) / 0.63)^points of the local remainder (the nearest
-    singularity at least ln 1.87 = 0.63 away in ln ξ).
+    singularity at least ln 1.87 = 0.63 away in ln ξ). With ``low_points`` > 0 the nodes below
+    ``low_edge`` ω/v_P,max are instead interpolated by Chebyshev polynomials in ξ² of that
+    many points (:func:`_chebyshev_low`), the window then starting at ``low_edge`` ω/v_P,max.
     """
 
     step: float
     points: int
+    low_points: int = 0
+    low_edge: float = 0.8
 
     @property
     def margin(self) -> float:
