@@ -156,9 +156,9 @@ def point_load_table(
     table = np.empty((r.size, model.omega.size), dtype=complex)
     for index, integrand in chunks:
         live = integrand.shape[0]
-        table[:, index] = bessel[:, :live] @ integrand.real + 1j * (
-            bessel[:, :live] @ integrand.imag
-        )
+        # one real product for both parts: the complex integrand viewed as interleaved floats
+        pairs = np.ascontiguousarray(integrand).view(np.float64)
+        table[:, index] = (bessel[:, :live] @ pairs).view(complex)
     table /= 2.0 * np.pi
     return table + analytic_parts(model, r)
 

@@ -288,17 +288,27 @@ def _chebyshev_low(model, nodes, counts, index, edge, smoothing, weighted) -> li
     ).reshape(t.shape)
     pairs = np.ascontiguousarray(samples).view(np.float64).reshape(samples.shape + (2,))
     squares = nodes * nodes
+    scale = 2.0 / span
     result = []
     for j, count in enumerate(counts):
-        s = (2.0 / span[j]) * squares[:count] - 1.0
-        difference = s[:, None] - unit[None, :]
-        exact = difference == 0.0
-        kernel = weights / np.where(exact, 1.0, difference)
-        hit = np.any(exact, axis=1)
-        kernel[hit] = exact[hit]  # a node on a Chebyshev point takes its sample
+        difference = (scale[j] * squares[:count, None] - 1.0) - unit
+        if np.any(difference == 0.0):  # a node on a Chebyshev point takes its sample
+            kernel = _exact_kernel(difference, weights)
+        else:
+            kernel = weights / difference
         value = (kernel @ pairs[j]).view(complex)[:, 0] / kernel.sum(axis=1)
         result.append(value * nodes[:count] if weighted else value)
     return result
+
+
+def _exact_kernel(difference: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Barycentric weights w_k / (s − s_k), with the rows of a node s = s_k set to the unit
+    vector of k (the interpolant takes that sample)."""
+    exact = difference == 0.0
+    kernel = weights / np.where(exact, 1.0, difference)
+    hit = np.any(exact, axis=1)
+    kernel[hit] = exact[hit]
+    return kernel
 
 
 SMOOTH_STEP = 0.02

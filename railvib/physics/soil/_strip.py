@@ -422,12 +422,51 @@ def remainder_table(
     weights = transfer_cache.get_or_compute(
         key, lambda: strip_weights(rows, nodes, width, settings.gauss_points)
     )
+    lead = transfer_cache.get_or_compute(f"{key}-leads", lambda: row_leads(weights))
     limits = model.remainder_cutoff(settings.truncation)
     values = remainder_values(model, nodes, limits)
-    # one real product for both parts: the complex values viewed as interleaved floats
-    pairs = np.ascontiguousarray(values).view(np.float64)
-    table[inside] = (weights @ pairs).view(complex)
+    table[inside] = sparse_product(weights, values, lead)
     return table
+
+
+_PRODUCT_BLOCK = 256
+
+
+def row_leads(weights: np.ndarray) -> np.ndarray:
+    """Index of each row's first nonzero weight (the row's length if it has none)."""
+    nonzero = weights != 0.0
+    return np.where(np.any(nonzero, axis=1), np.argmax(nonzero, axis=1), weights.shape[1])
+
+
+def sparse_product(weights: np.ndarray, values: np.ndarray, lead: np.ndarray) -> np.ndarray:
+    """``weights @ values`` (real (m, n) times complex (n, k)) over the blocks that can be
+    nonzero: row i of W vanishes left of ``lead[i]`` (its wavenumber's interval) and a column
+    of ΔH beyond its frequency's cut-off, so the product is taken in blocks of
+    :data:`_PRODUCT_BLOCK` nodes, each with the rows that reach it and the columns alive in it
+    (the same sums up to the order of their terms). Rows must come in ascending ``lead`` (the
+    table's wavenumbers ascend); otherwise the dense product is taken.
+    """
+    n = weights.shape[1]
+    if np.any(np.diff(lead) < 0):
+        pairs = np.ascontiguousarray(values).view(np.float64)
+        return (weights @ pairs).view(complex)
+    alive = values != 0.0
+    live = np.where(np.any(alive, axis=0), n - np.argmax(alive[::-1], axis=0), 0)
+    column_order = np.argsort(-live, kind="stable")
+    live = live[column_order]
+    # one real product for both parts: the complex values viewed as interleaved floats
+    pairs = np.ascontiguousarray(values[:, column_order]).view(np.float64)
+    ordered = np.zeros((weights.shape[0], pairs.shape[1]))
+    for start in range(0, n, _PRODUCT_BLOCK):
+        stop = min(n, start + _PRODUCT_BLOCK)
+        rows = int(np.searchsorted(lead, stop, side="left"))  # rows starting before stop
+        columns = int(np.searchsorted(-live, -start, side="left"))  # columns alive past start
+        if rows and columns:
+            block = weights[:rows, start:stop] @ pairs[start:stop, : 2 * columns]
+            ordered[:rows, : 2 * columns] += block
+    result = np.empty((weights.shape[0], values.shape[1]), dtype=complex)
+    result[:, column_order] = ordered.view(complex)
+    return result
 
 
 # --------------------------------------------------------------------------- table, interpolation
