@@ -217,24 +217,24 @@ def tabulate_remainder(
     window_high = _WINDOW[1] * model.k_high[index]
     x = nodes[:, None]
     alive = np.arange(nodes.size)[:, None] < live[None, :]
-    inside = (x >= window_low / margin) & (x <= window_high * margin)
-    direct = alive & ((x < direct_below) | inside)
-    low = np.zeros_like(direct)
-    if smoothing.low_points:
-        low, direct = _chebyshev_split(model, x, alive, index, window_high * margin, smoothing)
-    smooth = alive & ~direct & ~low
+    if smoothing.smooth_below:
+        inside = (x >= window_low / margin) & (x <= window_high * margin)
+        direct = alive & ((x < direct_below) | inside)
+    else:  # every node below the window is evaluated (through the Chebyshev interpolant)
+        direct = alive & (x <= window_high * margin)
+    smooth = alive & ~direct
     grid = _smooth_grid(nodes, direct_below, smoothing) if np.any(smooth) else np.zeros(0)
     top = nodes[np.maximum(live - 1, 0)] * margin
     g = grid[:, None]
     needed = (g >= window_high) & (g <= top)
-    if not smoothing.low_points:
+    if smoothing.smooth_below:
         needed |= g <= window_low
     needed &= np.any(smooth, axis=0)[None, :]
     node_row, node_column = np.nonzero(direct)
     grid_row, grid_column = np.nonzero(needed)
     xi = np.concatenate((nodes[node_row], grid[grid_row]))
     column = np.concatenate((node_column, grid_column))
-    flat = _flat_remainder(model, xi, index[column], weighted)
+    flat = _remainder_pairs(model, xi, index[column], weighted, smoothing)
     values[node_row, keep[node_column]] = flat[: node_row.size]
     if grid_row.size:
         coarse = np.zeros((grid.size, keep.size), dtype=complex)
@@ -242,32 +242,40 @@ def tabulate_remainder(
         interpolated = _log_interpolation_matrix(grid, nodes, smoothing.points) @ coarse
         rows, columns = np.nonzero(smooth)
         values[rows, keep[columns]] = interpolated[rows, columns]
-    if np.any(low):
-        counts = np.count_nonzero(low, axis=0)  # each column's region is a prefix of the nodes
-        used = np.flatnonzero(counts)
-        edge = smoothing.low_edge * model.k_low[index[used]]
-        lows = _chebyshev_low(model, nodes, counts[used], index[used], edge, smoothing, weighted)
-        for column, count, low_values in zip(keep[used], counts[used], lows, strict=True):
-            values[:count, column] = low_values
     values[:, keep] *= taper(x / limits[index][None, :])
     return values
 
 
-def _chebyshev_split(model, x, alive, index, upper, smoothing):
-    """(low, direct) masks of :func:`tabulate_remainder` with a Chebyshev region: the nodes
-    below ``low_edge`` ω/v_P,max of each frequency whose column has more of them than twice
-    the Chebyshev points are interpolated, every other node up to ``upper`` is evaluated."""
-    edge = smoothing.low_edge * model.k_low[index]
-    below = alive & (x < edge[None, :])
-    worth = np.count_nonzero(below, axis=0) > 2 * smoothing.low_points
-    low = below & worth[None, :]
-    direct = alive & ~low & (x <= upper[None, :])
-    return low, direct
+def _remainder_pairs(model, xi, index, weighted, smoothing) -> np.ndarray:
+    """ΔH (ξ ΔH if ``weighted``) at the pairs (ξ[k], ω[index[k]]): evaluated, except below
+    ``smoothing.low_edge`` ω/v_P,max at a frequency with more than twice
+    ``smoothing.low_points`` such pairs, where its Chebyshev interpolant is used
+    (:func:`_chebyshev_low`)."""
+    if not smoothing.low_points:
+        return _flat_remainder(model, xi, index, weighted)
+    edge = smoothing.low_edge * model.k_low
+    low = xi < edge[index]
+    frequencies, counts = np.unique(index[low], return_counts=True)
+    interpolated = frequencies[counts > 2 * smoothing.low_points]
+    low &= np.isin(index, interpolated)
+    result = np.empty(xi.size, dtype=complex)
+    result[~low] = _flat_remainder(model, xi[~low], index[~low], weighted)
+    if interpolated.size:
+        pairs = np.flatnonzero(low)
+        order = pairs[np.argsort(index[pairs], kind="stable")]
+        bounds = np.searchsorted(index[order], interpolated, side="left")
+        groups = np.split(order, bounds[1:])
+        values = _chebyshev_low(
+            model, [xi[group] for group in groups], interpolated, edge[interpolated], smoothing
+        )
+        for group, value in zip(groups, values, strict=True):
+            result[group] = value * xi[group] if weighted else value
+    return result
 
 
-def _chebyshev_low(model, nodes, counts, index, edge, smoothing, weighted) -> list:
-    """ΔH (ξ ΔH if ``weighted``) at the first ``counts[j]`` nodes (all below ``edge[j]``) for
-    the frequencies ω[index[j]], by Chebyshev interpolation in t = ξ² on [0, edge²] of each
+def _chebyshev_low(model, xis, frequencies, edge, smoothing) -> list:
+    """ΔH at the wavenumbers ``xis[j]`` (all below ``edge[j]``) of the frequencies
+    ω[frequencies[j]], by Chebyshev interpolation in t = ξ² on [0, edge²] of each
     (``smoothing.low_points`` points of the first kind, barycentric formula).
 
     ΔH is even and analytic in ξ; as a function of t its nearest singularity is the branch
@@ -282,22 +290,20 @@ def _chebyshev_low(model, nodes, counts, index, edge, smoothing, weighted) -> li
     unit = np.cos(angle)  # Chebyshev points of the first kind in (−1, 1)
     weights = np.where(order % 2 == 0, 1.0, -1.0) * np.sin(angle)
     span = edge**2
-    t = 0.5 * span[:, None] * (1.0 + unit[None, :])  # (n_columns, points), all > 0
+    t = 0.5 * span[:, None] * (1.0 + unit[None, :])  # (n_frequencies, points), all > 0
     samples = _flat_remainder(
-        model, np.sqrt(t).ravel(), np.repeat(index, points), weighted=False
+        model, np.sqrt(t).ravel(), np.repeat(frequencies, points), weighted=False
     ).reshape(t.shape)
     pairs = np.ascontiguousarray(samples).view(np.float64).reshape(samples.shape + (2,))
-    squares = nodes * nodes
     scale = 2.0 / span
     result = []
-    for j, count in enumerate(counts):
-        difference = (scale[j] * squares[:count, None] - 1.0) - unit
+    for j, xi in enumerate(xis):
+        difference = (scale[j] * (xi * xi)[:, None] - 1.0) - unit
         if np.any(difference == 0.0):  # a node on a Chebyshev point takes its sample
             kernel = _exact_kernel(difference, weights)
         else:
             kernel = weights / difference
-        value = (kernel @ pairs[j]).view(complex)[:, 0] / kernel.sum(axis=1)
-        result.append(value * nodes[:count] if weighted else value)
+        result.append((kernel @ pairs[j]).view(complex)[:, 0] / kernel.sum(axis=1))
     return result
 
 
@@ -321,15 +327,17 @@ class Smoothing:
     Lagrange polynomials of ``points`` nodes on a geometric grid of relative ``step``.
 
     The error is about (ln(1 + step) / 0.63)^points of the local remainder (the nearest
-    singularity at least ln 1.87 = 0.63 away in ln ξ). With ``low_points`` > 0 the nodes below
-    ``low_edge`` ω/v_P,max are instead interpolated by Chebyshev polynomials in ξ² of that
-    many points (:func:`_chebyshev_low`), the window then starting at ``low_edge`` ω/v_P,max.
+    singularity at least ln 1.87 = 0.63 away in ln ξ). ``smooth_below`` False evaluates every
+    node below the window too (only the nodes above it are interpolated). With ``low_points``
+    > 0 what would be evaluated below ``low_edge`` ω/v_P,max is taken from a Chebyshev
+    interpolant in ξ² of that many evaluations (:func:`_chebyshev_low`, about 4e-15 of ΔH).
     """
 
     step: float
     points: int
     low_points: int = 0
     low_edge: float = 0.8
+    smooth_below: bool = True
 
     @property
     def margin(self) -> float:
@@ -337,8 +345,9 @@ class Smoothing:
         return (1.0 + self.step) ** (self.points // 2 + 1)
 
 
-#: The strip's: 2 %, cubic (error about 1e-6 of the local remainder).
-STRIP_SMOOTHING = Smoothing(step=SMOOTH_STEP, points=4)
+#: The strip's: 2 %, cubic (error about 1e-6 of the local remainder); below 0.8 ω/v_P,max
+#: the values it evaluates come from the Chebyshev interpolant (24 evaluations per frequency).
+STRIP_SMOOTHING = Smoothing(step=SMOOTH_STEP, points=4, low_points=24)
 
 
 def _direct_columns(model, nodes, limits, which, weighted) -> np.ndarray:
