@@ -215,23 +215,31 @@ def tabulate_remainder(
     margin = smoothing.margin
     window_low = _WINDOW[0] * model.k_low[index]
     window_high = _WINDOW[1] * model.k_high[index]
-    x = nodes[:, None]
-    alive = np.arange(nodes.size)[:, None] < live[None, :]
+    # every set below is a range of rows per column (nodes and grid ascend): index arrays
+    # are built from the ranges, not from (rows × columns) masks
+    upper = np.minimum(np.searchsorted(nodes, window_high * margin, side="right"), live)
     if smoothing.smooth_below:
-        inside = (x >= window_low / margin) & (x <= window_high * margin)
-        direct = alive & ((x < direct_below) | inside)
+        # direct: [0, below) (under direct_below) and the window [lower, upper), each ≤ live
+        below = np.minimum(np.searchsorted(nodes, direct_below, side="left"), live)
+        lower = np.searchsorted(nodes, window_low / margin, side="left")
+        lower = np.minimum(np.maximum(lower, below), live)
+        upper = np.maximum(upper, lower)
+        direct = _concatenated(_ranges(0, below), _ranges(lower, upper))
+        smooth = _concatenated(_ranges(below, lower), _ranges(upper, live))
     else:  # every node below the window is evaluated (through the Chebyshev interpolant)
-        direct = alive & (x <= window_high * margin)
-    smooth = alive & ~direct
-    grid = _smooth_grid(nodes, direct_below, smoothing) if np.any(smooth) else np.zeros(0)
+        direct = _ranges(0, upper)
+        smooth = _ranges(upper, live)
+    node_row, node_column = direct
+    grid = _smooth_grid(nodes, direct_below, smoothing) if smooth[0].size else np.zeros(0)
     top = nodes[np.maximum(live - 1, 0)] * margin
-    g = grid[:, None]
-    needed = (g >= window_high) & (g <= top)
+    some = np.bincount(smooth[1], minlength=keep.size) > 0  # columns with smooth nodes
+    first = np.searchsorted(grid, window_high, side="left")
+    last = np.where(some, np.searchsorted(grid, top, side="right"), first)
+    needed = _ranges(first, np.maximum(last, first))
     if smoothing.smooth_below:
-        needed |= g <= window_low
-    needed &= np.any(smooth, axis=0)[None, :]
-    node_row, node_column = np.nonzero(direct)
-    grid_row, grid_column = np.nonzero(needed)
+        low_end = np.where(some, np.searchsorted(grid, window_low, side="right"), 0)
+        needed = _concatenated(_ranges(0, np.minimum(low_end, first)), needed)
+    grid_row, grid_column = needed
     xi = np.concatenate((nodes[node_row], grid[grid_row]))
     column = np.concatenate((node_column, grid_column))
     flat = _remainder_pairs(model, xi, index[column], weighted, smoothing)
@@ -240,20 +248,43 @@ def tabulate_remainder(
         coarse = np.zeros((grid.size, keep.size), dtype=complex)
         coarse[grid_row, grid_column] = flat[node_row.size :]
         interpolated = _log_interpolation_matrix(grid, nodes, smoothing.points) @ coarse
-        rows, columns = np.nonzero(smooth)
+        rows, columns = smooth
         values[rows, keep[columns]] = interpolated[rows, columns]
-    values[:, keep] *= taper(x / limits[index][None, :])
+    # the taper is 1 below half of the smallest cut-off and the values 0 beyond each cut-off
+    start = int(np.searchsorted(nodes, 0.5 * np.min(limits[index]), side="right"))
+    stop = int(np.max(live))
+    if stop > start:
+        x = nodes[start:stop, None]
+        values[start:stop, keep] *= taper(x / limits[index][None, :])
     return values
+
+
+def _ranges(start, stop) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) of the row ranges [start[j], stop[j]) of the columns j (``start`` may be
+    a scalar)."""
+    stop = np.asarray(stop)
+    start = np.broadcast_to(np.asarray(start), stop.shape)
+    length = np.maximum(stop - start, 0)
+    columns = np.repeat(np.arange(stop.size), length)
+    offsets = np.repeat(np.cumsum(length) - length, length)
+    rows = np.arange(columns.size) - offsets + np.repeat(start, length)
+    return rows, columns
+
+
+def _concatenated(*parts) -> tuple[np.ndarray, np.ndarray]:
+    """The (rows, columns) of several :func:`_ranges` together."""
+    return tuple(np.concatenate(arrays) for arrays in zip(*parts, strict=True))
 
 
 def _remainder_pairs(model, xi, index, weighted, smoothing) -> np.ndarray:
     """ΔH (ξ ΔH if ``weighted``) at the pairs (ξ[k], ω[index[k]]): evaluated, except below
-    ``smoothing.low_edge`` ω/v_P,max at a frequency with more than twice
-    ``smoothing.low_points`` such pairs, where its Chebyshev interpolant is used
-    (:func:`_chebyshev_low`)."""
+    the low edge of a frequency with more than twice ``smoothing.low_points`` such pairs,
+    where its Chebyshev interpolant is used (:func:`_chebyshev_low`). The low edge is
+    ``smoothing.low_edge`` ω/v_P,max rounded down to 2^(k/8) rad/m, so that the frequencies
+    with the same edge share their interpolation matrix."""
     if not smoothing.low_points:
         return _flat_remainder(model, xi, index, weighted)
-    edge = smoothing.low_edge * model.k_low
+    edge = _edge_ladder(smoothing.low_edge * model.k_low)
     low = xi < edge[index]
     frequencies, counts = np.unique(index[low], return_counts=True)
     interpolated = frequencies[counts > 2 * smoothing.low_points]
@@ -262,26 +293,28 @@ def _remainder_pairs(model, xi, index, weighted, smoothing) -> np.ndarray:
     result[~low] = _flat_remainder(model, xi[~low], index[~low], weighted)
     if interpolated.size:
         pairs = np.flatnonzero(low)
-        order = pairs[np.argsort(index[pairs], kind="stable")]
-        bounds = np.searchsorted(index[order], interpolated, side="left")
-        groups = np.split(order, bounds[1:])
-        values = _chebyshev_low(
-            model, [xi[group] for group in groups], interpolated, edge[interpolated], smoothing
-        )
-        for group, value in zip(groups, values, strict=True):
-            result[group] = value * xi[group] if weighted else value
+        result[pairs] = _chebyshev_low(model, xi[pairs], index[pairs], edge, smoothing)
+        if weighted:
+            result[pairs] *= xi[pairs]
     return result
 
 
-def _chebyshev_low(model, xis, frequencies, edge, smoothing) -> list:
-    """ΔH at the wavenumbers ``xis[j]`` (all below ``edge[j]``) of the frequencies
-    ω[frequencies[j]], by Chebyshev interpolation in t = ξ² on [0, edge²] of each
-    (``smoothing.low_points`` points of the first kind, barycentric formula).
+def _edge_ladder(edge: np.ndarray) -> np.ndarray:
+    """``edge`` (rad/m, ≥ 0) rounded down to the ladder 2^(k/8) (0 stays 0)."""
+    positive = edge > 0.0
+    exponent = np.floor(8.0 * np.log2(np.where(positive, edge, 1.0))) / 8.0
+    return np.where(positive, 2.0**exponent, 0.0)
+
+
+def _chebyshev_low(model, xi, index, edge, smoothing) -> np.ndarray:
+    """ΔH at the pairs (ξ, ω[index]), every ξ below edge[index], by Chebyshev interpolation
+    in t = ξ² on [0, edge²] of each frequency (``smoothing.low_points`` points of the first
+    kind, barycentric formula; one matrix for all frequencies with the same edge).
 
     ΔH is even and analytic in ξ; as a function of t its nearest singularity is the branch
     point t = (ω/v_P,max)² (the other branch points and the closed-form parts' −κ² are
-    farther), at s = 2t/edge² − 1 = 2/0.8² − 1 = 2.125 for ``edge`` = 0.8 ω/v_P,max: the
-    interpolation converges like ρ^−n, ρ = 2.125 + sqrt(2.125² − 1) = 4.0 (24 points:
+    farther), at s = 2t/edge² − 1 ≥ 2/0.8² − 1 = 2.125 for ``edge`` ≤ 0.8 ω/v_P,max: the
+    interpolation converges like ρ^−n, ρ ≥ 2.125 + sqrt(2.125² − 1) = 4.0 (24 points:
     about 4e-15 of the largest ΔH on the interval).
     """
     points = smoothing.low_points
@@ -289,21 +322,33 @@ def _chebyshev_low(model, xis, frequencies, edge, smoothing) -> list:
     angle = (2 * order + 1) * np.pi / (2 * points)
     unit = np.cos(angle)  # Chebyshev points of the first kind in (−1, 1)
     weights = np.where(order % 2 == 0, 1.0, -1.0) * np.sin(angle)
-    span = edge**2
+    frequencies, position = np.unique(index, return_inverse=True)
+    span = edge[frequencies] ** 2
     t = 0.5 * span[:, None] * (1.0 + unit[None, :])  # (n_frequencies, points), all > 0
     samples = _flat_remainder(
         model, np.sqrt(t).ravel(), np.repeat(frequencies, points), weighted=False
     ).reshape(t.shape)
-    pairs = np.ascontiguousarray(samples).view(np.float64).reshape(samples.shape + (2,))
-    scale = 2.0 / span
-    result = []
-    for j, xi in enumerate(xis):
-        difference = (scale[j] * (xi * xi)[:, None] - 1.0) - unit
+    result = np.empty(xi.size, dtype=complex)
+    spans, group = np.unique(span, return_inverse=True)  # per frequency
+    order = np.argsort(group[position], kind="stable")  # the pairs, group by group
+    bounds = np.searchsorted(group[position][order], np.arange(spans.size + 1))
+    lookup = np.empty(frequencies.size, dtype=int)
+    for g, value in enumerate(spans):
+        members = order[bounds[g] : bounds[g + 1]]
+        columns = np.flatnonzero(group == g)
+        lookup[columns] = np.arange(columns.size)
+        column = lookup[position[members]]
+        nodes, node = np.unique(xi[members], return_inverse=True)
+        difference = ((2.0 / value) * (nodes * nodes)[:, None] - 1.0) - unit
         if np.any(difference == 0.0):  # a node on a Chebyshev point takes its sample
             kernel = _exact_kernel(difference, weights)
         else:
             kernel = weights / difference
-        result.append((kernel @ pairs[j]).view(complex)[:, 0] / kernel.sum(axis=1))
+        kernel /= kernel.sum(axis=1, keepdims=True)
+        # one real product for the group's frequencies: samples (points, n) as float pairs
+        pairs = np.ascontiguousarray(samples[columns].T).view(np.float64)
+        table = (kernel @ pairs).view(complex)  # (n_nodes, n_columns)
+        result[members] = table[node, column]
     return result
 
 
