@@ -303,8 +303,10 @@ class _SoilMethods:
             offset = int(rows[0] == 0.0)
             if offset:
                 smooth[zero] = table[0, index_flat[zero]]
+            first = int(unique_xi[0] == 0.0)  # the distinct positive ξ, known already
+            distinct = (unique_xi[first:], xi_inverse[~zero] - first)
             smooth[~zero] = interpolate_table(
-                table[offset:], nodes, xi_flat[~zero], index_flat[~zero]
+                table[offset:], nodes, xi_flat[~zero], index_flat[~zero], distinct
             )
         sharp = self._chunked(sharp_pole_strip, model, xi_flat, index_flat, width)
         return (smooth + sharp).reshape(xi.shape)

@@ -491,14 +491,19 @@ def table_nodes(
 
 
 def interpolate_table(
-    table: np.ndarray, nodes: np.ndarray, xi: np.ndarray, index: np.ndarray
+    table: np.ndarray,
+    nodes: np.ndarray,
+    xi: np.ndarray,
+    index: np.ndarray,
+    distinct: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Cubic Lagrange interpolation in ln ξ of ``table`` (n_t, n_f) at (ξ, frequency index).
 
     The stencil and its four weights are computed once per distinct ξ (a track's wavenumbers
-    repeat at every frequency) and gathered for every point.
+    repeat at every frequency) and gathered for every point; ``distinct`` may give them as
+    ``np.unique(xi, return_inverse=True)`` does.
     """
-    distinct, inverse = np.unique(xi, return_inverse=True)
+    distinct, inverse = np.unique(xi, return_inverse=True) if distinct is None else distinct
     log_nodes = np.log(nodes)
     log_xi = np.log(distinct)
     position = np.clip(np.searchsorted(log_nodes, log_xi, side="right") - 1, 0, nodes.size - 2)
