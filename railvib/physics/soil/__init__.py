@@ -26,14 +26,18 @@ Methods and reached accuracy
   form is used.
 - H_S: static, asymptotic and (half-space) Rayleigh-pole parts in closed form, the remainder by
   the trapezoidal rule on one mapped wavenumber grid for all (r, f) and a J₀ matrix product
-  (:mod:`._hankel`). Relative change under refinement (steps halved, cut-off doubled) below
-  1e-5, median 1e-9 (3–50 m, 1–250 Hz). Boussinesq limit, v_R/v_S = 0.9325 and r^−½ decay are
-  tested. D = 0 works for a half-space (algebraic convergence at the branch points, ~1e-4); a
-  layered soil needs D ≥ 0.001 in every medium.
+  (:mod:`._hankel`). A layered soil's H_zz is evaluated only in each frequency's pole window
+  [0.8 ω/v_P,max, 2.2 ω/v_S,min]: below it the remainder is a Chebyshev interpolant in ξ²
+  (24 values), above it an 8-point Lagrange interpolant on a 1 % grid; against evaluating
+  every node, 1e-10 (tests/test_soil.py). Relative change under refinement (steps halved,
+  cut-off doubled) below 1e-5, median 1e-9 (3–50 m, 1–250 Hz). Boussinesq limit,
+  v_R/v_S = 0.9325 and r^−½ decay are tested. D = 0 works for a half-space (algebraic
+  convergence at the branch points, ~1e-4); a layered soil needs D ≥ 0.001 in every medium.
 - H_SS: closed-form strip integrals of those parts plus product integration of the remainder
   with a frequency-independent matrix, tabulated over ξ_y and interpolated (:mod:`._strip`);
   the layered kernel is evaluated at the fine nodes only in each frequency's pole window
-  (elsewhere interpolated from a 2 % grid, 1e-8 of the remainder) and once per frequency.
+  (elsewhere interpolated from a 2 % grid, 1e-8 of the remainder, whose values below
+  0.8 ω/v_P,max come from the Chebyshev interpolant, 4e-16) and once per frequency.
   Against independent adaptive quadrature of H_zz: 1e-7; interpolation against direct
   evaluation: below 3e-4 (median 1e-8) for 1–300 Hz, 1e-3…100 rad/m; f = 0 with ξ > 0 is the
   static strip (against scipy quadrature of the closed-form static integrand: 1e-10); ξ = 0,
@@ -41,6 +45,10 @@ Methods and reached accuracy
 - Winkler fit: k_W = Re k_S(ξ, 0); c_W = Σ ω Im k_S / Σ ω² over 40 frequencies in f_range.
 - Dispersion approximation: the half-space with the top layer's ν, ρ, D and
   v_S(ω) = c₁(ω)/(v_R/v_S), c₁ the fundamental Rayleigh mode's phase velocity (:mod:`._dispersion`).
+
+Kernel evaluations run in blocks of 8192 pairs (cache-sized; the complex square root is taken in
+real arithmetic, :func:`._media.vertical_wavenumber`). A new layered soil's cold prediction and
+an uncertainty sample: benchmarks/bench_new_soil.py, side by side with an earlier commit.
 
 Timing (benchmarks/bench_soil.py, this 2-core machine while other jobs ran; unloaded about 30 %
 less): H_S 6 distances × 500 frequencies, half-space 1.1 s, site W 1.2 s cold, < 1 ms cached;

@@ -202,6 +202,9 @@ def tabulate_remainder(
     value against direct evaluation, tests/test_soil_strip.py). All (ξ, ω) pairs of a call
     are evaluated in one vectorised pass (in blocks of bounded memory). A half-space's
     closed-form H_zz costs less than the interpolation: it is evaluated at every node.
+    ``smoothing`` (default :data:`STRIP_SMOOTHING`, the above) sets the interpolation's grid
+    step and order, whether nodes below the window are interpolated at all, and the Chebyshev
+    interpolant that replaces evaluations below 0.8 ω/v_P,max (:class:`Smoothing`).
     """
     if model.pole is not None:  # the half-space's closed form is cheaper than interpolation
         return _direct_columns(model, nodes, limits, which, weighted)

@@ -24,7 +24,8 @@ Method
    and wavenumber range and then reused from :data:`transfer_cache` (the track model asks for
    a few frequencies at a time). ΔH(ξ_n, ω) is evaluated at the fine nodes only inside each
    frequency's own pole window and interpolated from a 2 % grid elsewhere
-   (:func:`._spectral.tabulate_remainder`, error about 1e-8 of its largest value); its columns
+   (:func:`._spectral.tabulate_remainder`, error about 1e-8 of its largest value; what it
+   evaluates below 0.8 ω/v_P,max comes from a Chebyshev interpolant in ξ², 4e-16); its columns
    are cached per soil and frequency, so the track model's tables, the ξ_y = 0 table and the
    Winkler fit evaluate the layered kernel once per frequency. Quadrature error: about 1e-7
    against independent adaptive quadrature of H_zz, about 2e-5 as the change when all steps
