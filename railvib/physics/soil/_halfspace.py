@@ -30,14 +30,19 @@ def halfspace_compliance(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> n
     s = medium.shear_wavenumber_squared(omega)
     gamma = np.asarray(medium.gamma, dtype=float)
     modulus = medium.complex_modulus
-    xi, s, gamma, modulus = np.broadcast_arrays(xi, s, gamma, modulus)
-    result = np.empty(xi.shape, dtype=complex)
+    shape = np.broadcast_shapes(xi.shape, np.shape(s), gamma.shape, np.shape(modulus))
+    xi, s = np.broadcast_to(xi, shape), np.broadcast_to(s, shape)
+    result = np.empty(shape, dtype=complex)
     rationalised = np.abs(s) < 0.25 * xi**2
     direct = ~rationalised
+
+    def part(value, where):  # a scalar material constant stays a scalar
+        return value if np.ndim(value) == 0 else np.broadcast_to(value, shape)[where]
+
     result[rationalised] = _rationalised_form(
-        xi[rationalised], s[rationalised], gamma[rationalised], modulus[rationalised]
+        xi[rationalised], s[rationalised], part(gamma, rationalised), part(modulus, rationalised)
     )
-    result[direct] = _direct_form(xi[direct], s[direct], gamma[direct], modulus[direct])
+    result[direct] = _direct_form(xi[direct], s[direct], part(gamma, direct), part(modulus, direct))
     return result
 
 

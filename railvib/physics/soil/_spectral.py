@@ -148,7 +148,9 @@ class SpectralModel:
         xi2 = xi * xi
         radius2 = xi2 + kappa**2
         static = a0 * xi / np.sqrt(xi2 + static_radius**2)
-        value = static + xi * (c1 / radius2**1.5 + c2 / radius2**2.5)
+        # c₁ ρ⁻³ + c₂ ρ⁻⁵ with one square root instead of two real powers
+        cube = 1.0 / (radius2 * np.sqrt(radius2))
+        value = static + xi * cube * (c1 + c2 / radius2)
         if self.pole is not None:
             strength, pole, beta = (part[index] for part in self.pole_terms())
             b2 = beta**2
