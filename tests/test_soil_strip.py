@@ -162,3 +162,54 @@ def test_windowed_remainder_matches_direct_evaluation(damping):
     scale = np.max(np.abs(direct), axis=0)
     assert np.all(np.isfinite(windowed))
     assert np.max(np.abs(windowed - direct) / scale) < 1e-6
+
+
+def test_chebyshev_values_below_the_window_equal_evaluation():
+    """Below 0.8 ω/v_P,max (on the 2^(k/8) ladder) the strip's tabulation takes the values it
+    would evaluate from a 24-point Chebyshev interpolant in ξ²: against the same tabulation
+    evaluating them (low_points=0), the remainder changes by less than 1e-13 of each column's
+    largest value, and fewer H_zz values are computed."""
+    import dataclasses
+
+    from railvib.physics.soil import DEFAULT_QUADRATURE, _soils
+    from railvib.physics.soil import _spectral as spectral
+    from railvib.physics.soil import _strip as strip
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=11.0, shear_wave_velocity=270.0),),
+        halfspace=HalfSpace(shear_wave_velocity=1000.0),
+    )
+    model = soil._spectral_model(2.0 * np.pi * np.geomspace(0.9, 280.0, 40))
+    rows = strip.table_nodes(1e-4, 100.0, model, DEFAULT_QUADRATURE)
+    nodes = strip.strip_nodes(model, rows, DEFAULT_QUADRATURE)
+    limits = model.remainder_cutoff(DEFAULT_QUADRATURE.truncation)
+    every = np.arange(model.omega.size)
+    counted = []
+    original = _soils.layered_compliance
+
+    def counting(xi, omega, layers, halfspace):
+        counted[-1] += np.broadcast(xi, omega).size
+        return original(xi, omega, layers, halfspace)
+
+    tables = []
+    evaluated = dataclasses.replace(spectral.STRIP_SMOOTHING, low_points=0)
+    for smoothing in (spectral.STRIP_SMOOTHING, evaluated):
+        counted.append(0)
+        _soils.layered_compliance = counting
+        try:
+            tables.append(
+                spectral.tabulate_remainder(
+                    model,
+                    nodes,
+                    limits,
+                    every,
+                    direct_below=strip.pole_band(model)[0],
+                    smoothing=smoothing,
+                )
+            )
+        finally:
+            _soils.layered_compliance = original
+    chebyshev, direct = tables
+    scale = np.max(np.abs(direct), axis=0)
+    assert np.max(np.abs(chebyshev - direct) / scale) < 1e-13
+    assert counted[0] < 0.8 * counted[1]
