@@ -364,7 +364,9 @@ def test_interpolated_point_integrand_matches_evaluation_at_every_node(thickness
     (POINT_SMOOTHING); against evaluating H_zz at every node of the same grid (the route of
     ``smoothing=None``), H_S agrees to 5e-10 at 3–64 m and 0.3–282 Hz for a thin and a thick
     layer over a stiff half-space, and that route needs at least 3 times as many H_zz values."""
-    from railvib.physics.soil import _hankel, _soils
+    from soil_counting import counted_pairs
+
+    from railvib.physics.soil import _hankel
     from railvib.physics.soil._settings import DEFAULT_QUADRATURE
 
     soil = LayeredSoil(
@@ -374,21 +376,11 @@ def test_interpolated_point_integrand_matches_evaluation_at_every_node(thickness
     f = np.concatenate((np.arange(1, 846, 7) / 3.0, [282.0]))
     model = soil._spectral_model(2.0 * np.pi * f)
     r = np.array([3.0, 10.0, 30.0, 45.0, 64.0])
-    counted = []
-    original = _soils.layered_compliance
-
-    def counting(xi, omega, layers, halfspace):
-        counted[-1] += np.broadcast(xi, omega).size
-        return original(xi, omega, layers, halfspace)
-
-    tables = []
+    counted, tables = [], []
     for smoothing in (None, _hankel.POINT_SMOOTHING):
-        counted.append(0)
-        _soils.layered_compliance = counting
-        try:
+        with counted_pairs() as count:
             integrands = _hankel.remainder_integrands(model, DEFAULT_QUADRATURE, 64.0, smoothing)
-        finally:
-            _soils.layered_compliance = original
+        counted.append(count[0])
         tables.append(_hankel.point_load_table(model, r, DEFAULT_QUADRATURE, integrands))
     direct, smoothed = tables
     assert np.all(np.isfinite(smoothed))

@@ -171,7 +171,9 @@ def test_chebyshev_values_below_the_window_equal_evaluation():
     largest value, and fewer H_zz values are computed."""
     import dataclasses
 
-    from railvib.physics.soil import DEFAULT_QUADRATURE, _soils
+    from soil_counting import counted_pairs
+
+    from railvib.physics.soil import DEFAULT_QUADRATURE
     from railvib.physics.soil import _spectral as spectral
     from railvib.physics.soil import _strip as strip
 
@@ -184,31 +186,17 @@ def test_chebyshev_values_below_the_window_equal_evaluation():
     nodes = strip.strip_nodes(model, rows, DEFAULT_QUADRATURE)
     limits = model.remainder_cutoff(DEFAULT_QUADRATURE.truncation)
     every = np.arange(model.omega.size)
-    counted = []
-    original = _soils.layered_compliance
-
-    def counting(xi, omega, layers, halfspace):
-        counted[-1] += np.broadcast(xi, omega).size
-        return original(xi, omega, layers, halfspace)
-
-    tables = []
+    below = strip.pole_band(model)[0]
+    counted, tables = [], []
     evaluated = dataclasses.replace(spectral.STRIP_SMOOTHING, low_points=0)
     for smoothing in (spectral.STRIP_SMOOTHING, evaluated):
-        counted.append(0)
-        _soils.layered_compliance = counting
-        try:
+        with counted_pairs() as count:
             tables.append(
                 spectral.tabulate_remainder(
-                    model,
-                    nodes,
-                    limits,
-                    every,
-                    direct_below=strip.pole_band(model)[0],
-                    smoothing=smoothing,
+                    model, nodes, limits, every, direct_below=below, smoothing=smoothing
                 )
             )
-        finally:
-            _soils.layered_compliance = original
+        counted.append(count[0])
     chebyshev, direct = tables
     scale = np.max(np.abs(direct), axis=0)
     assert np.max(np.abs(chebyshev - direct) / scale) < 1e-13
