@@ -119,6 +119,74 @@ def test_filter_table_interpolates_the_filter():
     assert np.max(np.abs(interpolated - exact)) < 2e-5
 
 
+def test_scattered_spectra_of_the_drawn_supports_are_the_realisations(monkeypatch):
+    """scattered_realisations draws rand_rj, then scattered_spectra; taken in chunks of
+    frequencies (here 20 per chunk) the numbers are those of one pass."""
+    import railvib.physics.pulses as pulses
+
+    points = ExcitationPoints(length=12.0)
+    f = np.linspace(2.0, 60.0, 50)
+    rng = np.random.default_rng(4)
+    shape = (2, points.count, f.size)
+    transfer = rng.normal(size=shape) + 1j * rng.normal(size=shape)
+    h = paper_filter(SPEED)
+    mean, _ = filter_statistics(h, f, 0.4)
+    options = dict(axle_load=1e5, speed=SPEED)
+    drawn = scattered_realisations(
+        transfer, h, mean, f, points, scatter=0.4, realisations=3, rng=np.random.default_rng(8),
+        **options,
+    )  # fmt: skip
+    rand = np.random.default_rng(8).uniform(-1.0, 1.0, size=(3, points.count))
+    table = pulses.FilterTable.build(h, f, 0.4)
+    np.testing.assert_array_equal(
+        pulses.scattered_spectra(transfer, table, mean, f, points, rand, **options), drawn
+    )
+    monkeypatch.setattr(pulses, "_SCATTERED_CHUNK", 20 * 3 * points.count)
+    np.testing.assert_array_equal(
+        pulses.scattered_spectra(transfer, table, mean, f, points, rand, **options), drawn
+    )
+
+
+def test_filter_statistics_in_chunks_equal_one_pass(monkeypatch):
+    import railvib.physics.pulses as pulses
+
+    h = paper_filter(SPEED)
+    f = np.linspace(0.5, 250.0, 1001)
+    mean, variance = pulses._filter_statistics(h, f, 0.5)
+    monkeypatch.setattr(pulses, "_STATISTICS_CHUNK", 300)
+    chunked_mean, chunked_variance = pulses._filter_statistics(h, f, 0.5)
+    # the same numbers but for the rounding of the quadrature's matrix product
+    np.testing.assert_allclose(chunked_mean, mean, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(chunked_variance, variance, rtol=1e-13, atol=1e-16 * variance.max())
+
+
+@pytest.mark.parametrize("kind", ["paper", "track"])
+def test_log_spline_filter_reproduces_the_filter(kind):
+    """The spline in log f on nodes 1.01 apart: within 1e-6 of each value (the track's filter
+    of the standard scenario at 1 m/s, the paper's at 160 km/h), for every support scale."""
+    import railvib
+    from railvib.physics.pulses import log_spline_filter
+    from railvib.physics.track_response import support_filter
+
+    if kind == "paper":
+        h = paper_filter(SPEED)
+    else:
+        scenario = railvib.load_scenario("standard")
+
+        def h(f, scale):
+            return support_filter(scenario.track, scenario.soil, f, 1.0, support_scale=scale)
+
+    f = np.arange(1, 28_001) * 0.01  # a slow train's lines, 0.01 to 280 Hz
+    scale = 1.0 + 0.5 * np.linspace(-1.0, 1.0, 5)[:, None]
+    interpolated = log_spline_filter(h, f[0], f[-1])
+    exact = h(f[None, :], scale)
+    values = interpolated(f[None, :], scale)
+    assert values.shape == exact.shape
+    assert np.max(np.abs(values - exact) / np.abs(exact)) < 1e-6
+    single = interpolated(f, np.ones(1))  # one scale, the shape of f
+    np.testing.assert_allclose(single, h(f, np.ones(1)), rtol=1e-6)
+
+
 # ----------------------------------------------------------------------------------------------
 # The moving load's quasi-static transfer (formula of Ĥ_S / v_T): its quadrature
 # ----------------------------------------------------------------------------------------------

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import special
+from scipy.interpolate import CubicSpline
 
 from ..base.memo import memoize
 from ..base.validate import ArgumentError, as_real_array, check_int, check_positive, check_range
@@ -161,10 +162,78 @@ def _filter_statistics(
     if q == 0.0:
         return filter_function(f, np.ones(1)), np.zeros(np.shape(f))
     r, w = np.polynomial.legendre.leggauss(nodes)
-    values = filter_function(f[None, :], 1.0 + q * r[:, None])
-    mean = (0.5 * w) @ values
-    second = (0.5 * w) @ np.abs(values) ** 2
+    if f.size <= _STATISTICS_CHUNK:
+        return _statistics_at(filter_function, f, 1.0 + q * r, 0.5 * w)
+    # a long window's many lines: in chunks, no (nodes x lines) temporary of all lines
+    mean = np.empty(f.shape, dtype=complex)
+    variance = np.empty(f.shape)
+    for start in range(0, f.size, _STATISTICS_CHUNK):
+        part = slice(start, start + _STATISTICS_CHUNK)
+        mean[part], variance[part] = _statistics_at(filter_function, f[part], 1.0 + q * r, 0.5 * w)
+    return mean, variance
+
+
+def _statistics_at(filter_function, f, scales, weights):
+    """Mean and variance of H_F(f; scale) over the quadrature's ``scales`` and ``weights``."""
+    values = filter_function(f[None, :], scales[:, None])
+    mean = weights @ values
+    second = weights @ np.abs(values) ** 2
     return mean, np.maximum(second - np.abs(mean) ** 2, 0.0)
+
+
+#: Frequencies per chunk of :func:`filter_statistics` (a long window's lines).
+_STATISTICS_CHUNK = 8192
+#: Elements (frequencies x realisations x points) per chunk of :func:`scattered_spectra`.
+_SCATTERED_CHUNK = 2_000_000
+#: Ratio of neighbouring nodes of :func:`log_spline_filter`.
+LOG_FILTER_RATIO = 1.01
+
+
+def log_spline_filter(
+    filter_function: FilterFunction, f_low: float, f_high: float, *, ratio: float = LOG_FILTER_RATIO
+) -> FilterFunction:
+    """``filter_function`` on geometric nodes from ``f_low`` to ``f_high``, a spline in log f.
+
+    Both axle-pulse filters are static: H_F depends on f only through ξ = ω / v_T (the track's
+    H_sT) or f / f_0 (the paper's), smoothly and without resonances, so that in log f it has the
+    same shape at every speed. A long window (a slow train) has many lines; this evaluates H_F
+    once per node and per distinct support scale and interpolates it by a cubic spline in
+    log f (real and imaginary parts). Accuracy, nodes a ratio 1.01 apart: relative error below
+    1e-7 of the value and 2e-9 of the largest value over 0.005–282 Hz for the track filter
+    of site W at 1, 10 and 44 m/s and scales 0.5–1.5 (tests/test_pulses.py checks 1e-6 for the
+    paper's and the track's filter).
+
+    Parameters
+    ----------
+    filter_function : callable
+        H_F(f, scale).
+    f_low, f_high : float
+        The frequency range of the nodes, Hz, 0 < f_low < f_high; the returned function is
+        meant for frequencies in it (outside, the spline extrapolates).
+    ratio : float
+        Ratio of neighbouring nodes, > 1.
+
+    Returns
+    -------
+    callable
+        H_F(f, scale) for frequencies ``f`` along the last axis (other axes of length 1) and
+        ``scale`` constant along it (last axis of length 1, or a scalar); the spline of each
+        distinct ``scale`` is kept (a few: the quadrature's and the table's).
+    """
+    count = int(np.ceil(np.log(f_high / f_low) / np.log(ratio))) + 1
+    nodes = np.geomspace(f_low, f_high, max(count, 4))
+    splines: dict = {}
+
+    def interpolated(f: np.ndarray, scale: np.ndarray) -> np.ndarray:
+        f, scale = np.asarray(f, dtype=float), np.asarray(scale, dtype=float)
+        key = (scale.shape, scale.tobytes())
+        if key not in splines:
+            at_nodes = filter_function(nodes.reshape((1,) * max(f.ndim - 1, 0) + (-1,)), scale)
+            splines[key] = CubicSpline(np.log(nodes), at_nodes, axis=-1)
+        shape = np.broadcast_shapes(f.shape[:-1] + (1,), scale.shape)[:-1] + f.shape[-1:]
+        return splines[key](np.log(f.reshape(-1))).reshape(shape)
+
+    return interpolated
 
 
 def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np.ndarray:
@@ -338,21 +407,47 @@ def scattered_realisations(
     V_r(x, ω) = iω F_0 dt Σ_j h_j H_S(x, y_j, ω) e^{−iωt_j} (H_F(ω; 1 + q rand_rj) − μ(ω)):
     per frequency one matrix product (realisations × points) @ (points × distances), batched
     over frequencies. H_F at the random supports is interpolated from a :class:`FilterTable`
-    (built here unless given).
+    (built here unless given). :func:`scattered_spectra` of the drawn rand_rj.
     """
-    y = points.positions
-    rand = rng.uniform(-1.0, 1.0, size=(realisations, y.size))
+    rand = rng.uniform(-1.0, 1.0, size=(realisations, points.count))
     if table is None:
         table = FilterTable.build(filter_function, f, scatter)
+    return scattered_spectra(
+        transfer, table, mean, f, points, rand, axle_load=axle_load, speed=speed
+    )
+
+
+def scattered_spectra(
+    transfer: np.ndarray,
+    table: FilterTable,
+    mean: np.ndarray,
+    f: np.ndarray,
+    points: ExcitationPoints,
+    rand: np.ndarray,
+    *,
+    axle_load: float,
+    speed: float,
+) -> np.ndarray:
+    """:func:`scattered_realisations` of given supports rand_rj, (realisations, points).
+
+    ``table`` holds H_F on the frequencies ``f`` (the same columns), ``mean`` is μ on them. The
+    frequencies are taken in chunks: no (frequencies × realisations × points) temporary has
+    more than 2 million elements (32 MB), however many frequencies there are.
+    """
+    y = points.positions
+    realisations = rand.shape[0]
     omega = 2.0 * np.pi * f
-    delay = np.exp(-1j * omega[:, None] * (y[None, :] / speed))
-    # (f, points, distances)
-    coefficients = np.transpose(transfer, (2, 1, 0)) * (points.window[None, :] * delay)[:, :, None]
     result = np.empty((f.size, realisations, transfer.shape[0]), dtype=complex)
-    chunk = max(1, 2_000_000 // max(1, realisations * y.size))
+    chunk = max(1, _SCATTERED_CHUNK // max(1, realisations * y.size))
     for start in range(0, f.size, chunk):
         part = slice(start, start + chunk)
+        delay = np.exp(-1j * omega[part, None] * (y[None, :] / speed))
+        # (f, points, distances)
+        coefficients = (
+            np.transpose(transfer[..., part], (2, 1, 0))
+            * (points.window[None, :] * delay)[:, :, None]
+        )
         deviation = table.interpolate(rand, part) - mean[part, None, None]
-        result[part] = deviation @ coefficients[part]
+        result[part] = deviation @ coefficients
     dt = points.spacing / speed
     return np.transpose(1j * omega[:, None, None] * axle_load * dt * result, (1, 2, 0))
