@@ -239,3 +239,31 @@ def test_a_slow_trains_soil_table_is_interpolated_from_the_soils_own_step():
     assert np.array_equal(
         source_transfer(soil, x, coarse, points), point_transfer_table(soil, x, coarse, points)
     )
+
+
+def test_the_matching_gain_steps_at_the_nearest_edge_only():
+    """band_gain takes the log gain of the band below the nearest edge plus that edge's raised
+    cosine step: the sum over all edges' steps (every other edge is 0 or 1), to rounding."""
+    from railvib.engine.matching import GAIN_TRANSITION, band_gain, gain_steps
+
+    grid = BandGrid()
+    f = np.linspace(0.0, 400.0, 20_001)
+    log_gains = np.random.default_rng(3).uniform(-2.0, 2.0, grid.centres.size)
+    lower, _ = grid.edges
+    p = 10.0 * np.log10(np.maximum(f, f[1]) / lower[0])
+    edges = np.arange(1, log_gains.size)
+    z = np.clip((p[:, None] - edges[None, :] + GAIN_TRANSITION) / (2 * GAIN_TRANSITION), 0, 1)
+    every_edge = np.exp(log_gains[0] + (0.5 - 0.5 * np.cos(np.pi * z)) @ np.diff(log_gains))
+    np.testing.assert_allclose(band_gain(gain_steps(f, grid), log_gains), every_edge, rtol=1e-13)
+    one_band = BandGrid(f_min=10.0, f_max=10.0)
+    np.testing.assert_array_equal(band_gain(gain_steps(f, one_band), np.array([0.5])), np.exp(0.5))
+
+
+def test_a_long_record_is_matched_on_a_less_padded_analysis():
+    from railvib.engine.matching import ANALYSIS_PADDING, analysis_padding
+
+    grid = BandGrid()
+    assert analysis_padding(10.3, grid) == ANALYSIS_PADDING  # 160 km/h: 10 s
+    assert analysis_padding(39.0, grid) == ANALYSIS_PADDING
+    assert analysis_padding(100.0, grid) == 3
+    assert analysis_padding(446.0, grid) == 1  # 1 m/s: 446 s, 100 lines in the 1 Hz band

@@ -42,9 +42,10 @@ The signal is built for one axle and then for the train:
    neighbours, and a band of the train spectrum holds only a few strong lines of |X|²: one
    realisation's band energies scatter around predict's (by a factor 0.1–3). As in
    spectrum-compatible ground-motion synthesis, the train's dynamic spectrum is multiplied by a
-   gain that is constant inside each band (smooth steps at the edges, :func:`_band_gain`),
+   gain that is constant inside each band (smooth steps at the edges, :mod:`.matching`),
    iterated until the band analysis of the faded signal gives predict's dynamic band energies
-   (the gains are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). A band more
+   (zero-padded 8 times for a record shorter than about 40 s, less for a longer one; the gains
+   are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). A band more
    than some 20 dB below a neighbour's strong train line can stay above its target: the
    analysis of a record a few seconds long leaks that line into it (seen at 100 m/s on the
    site-W soil, 2.5 Hz band; at 160 km/h every band from 1.6 Hz on is matched to 1 %). The
@@ -98,7 +99,7 @@ from scipy import fft
 from scipy.interpolate import CubicSpline
 
 from ..base.memo import cached
-from ..physics.bands import BandGrid, _band_energies
+from ..physics.bands import BandGrid
 from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints, _filter_statistics, scattered_realisations
 from ..physics.soil import point_transfer_table
@@ -113,6 +114,7 @@ from .case import (
     slowest_shear_wave_velocity,
     with_sampling,
 )
+from .matching import match_bands
 from .sources import dynamic_sources, filter_function, grid_transfer, quasi_static
 
 __all__ = ["PassageSignal", "passage_signal", "passage_signal_case"]
@@ -130,16 +132,6 @@ FALLBACK_SHEAR_WAVE_VELOCITY = 100.0
 CELL_SAMPLES = 16
 #: The modulation of a band's dynamic loads is smoothed to a bandwidth of (band width) / this.
 ENVELOPE_RESOLUTION = 8.0
-#: Largest correction of a band's amplitude by the match: a factor 10 up or down.
-MAX_LOG_GAIN = float(np.log(10.0))
-#: Half-width of the smooth step of the matching gain at a band edge, in bands.
-GAIN_TRANSITION = 0.1
-#: Zero-padding factor of the band analysis that the dynamic loads are matched on, and the
-#: fixed-point iterations of the match.
-ANALYSIS_PADDING = 8
-#: The match analyses the signal at a rate of at least this times twice the top band edge.
-DECIMATION_HEADROOM = 1.1
-MATCH_ITERATIONS = 12
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -521,7 +513,7 @@ def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
     parts = np.stack([v_static_1, v_dynamic_1])
     spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
     fade = _fade(w.n_window, int(round(w.margin * fs)))
-    spectra[1], gains = _match_bands(spectra[1], f_fine, grid, target, fade, fs)
+    spectra[1], gains = match_bands(spectra[1], f_fine, grid, target, fade, fs)
     trains = np.fft.irfft(spectra, n=n_fft, axis=-1)[:, : w.n_window] * fade
     return trains[0], trains[1], gains, n_fft
 
@@ -578,55 +570,6 @@ def dynamic_density(
     )
     dynamic = dynamic_sources(case, grid_transfer(case))
     return dynamic.amplitudes, dynamic.responses[:, 0]
-
-
-def _band_gain(f: np.ndarray, grid: BandGrid, log_gains: np.ndarray) -> np.ndarray:
-    """A gain that is ``exp(log_gains[b])`` inside band b, with smooth steps at the edges.
-
-    In the band coordinate p = 10·log10(f / f_lo,0) (band b is p in [b, b + 1)), the log gain
-    steps from band to band by a raised cosine over |p − edge| < ``GAIN_TRANSITION``: a gain that
-    jumps at the edges would spread the signal in time like 1/t. Beyond the first and last band
-    the gain of that band holds.
-    """
-    lower, _ = grid.edges
-    p = 10.0 * np.log10(np.maximum(f, f[f > 0][0]) / lower[0])
-    edges = np.arange(1, log_gains.size)
-    z = np.clip((p[:, None] - edges[None, :] + GAIN_TRANSITION) / (2 * GAIN_TRANSITION), 0, 1)
-    steps = 0.5 - 0.5 * np.cos(np.pi * z)  # 0 below an edge, 1 above it
-    return np.exp(log_gains[0] + steps @ np.diff(log_gains))
-
-
-def _match_bands(spectrum, f, grid, target, fade, fs):
-    """Filter ``spectrum`` (rfft lines at ``f``) so that its band energies become ``target``.
-
-    The band energies are those the analysis sees: E_b = 2 ∫_band |V|² df of the continuous
-    spectrum of the faded signal (its first ``fade.size`` samples times ``fade``), on an
-    ``ANALYSIS_PADDING``-times zero-padded grid (:func:`railvib.physics.bands.band_energies`). The
-    gain is constant inside each band with smooth steps at the edges (:func:`_band_gain`); its
-    values are found by fixed-point iteration (a line near an edge also feeds the neighbouring
-    band). Returns the filtered spectrum and the gain per band.
-    """
-    n_window = fade.size
-    n_fft = 2 * (f.size - 1)
-    # the analysis at a lower rate f_s/k (every k-th sample): the spectrum ends at the top band
-    # edge (plus the fade's fraction of a hertz), so nothing aliases, and the padded FFT is small
-    _, upper = grid.edges
-    k = max(1, int(fs // (2.0 * DECIMATION_HEADROOM * upper[-1])))
-    n_pad = ANALYSIS_PADDING * len(range(0, n_window, k))
-    f_pad = np.fft.rfftfreq(n_pad, k / fs)
-    log_gains = np.zeros(grid.centres.size)
-    for _ in range(MATCH_ITERATIONS):
-        gain = _band_gain(f, grid, log_gains)
-        signal = np.fft.irfft(spectrum * gain, n=n_fft)[:n_window] * fade
-        padded = np.fft.rfft(signal[::k], n=n_pad) * (k / fs)
-        energy = _band_energies(f_pad, np.abs(padded) ** 2, grid._numbers)
-        if not np.all(energy > 0.0):
-            raise ValueError("the dynamic loads leave no energy in a band: cannot match it")
-        log_gains = log_gains + 0.5 * np.log(target / energy)
-        # a band far below its neighbours may hold more of their leakage (the finite record's
-        # spectral window) than its target: the gain stops at 1/10 rather than erase the band
-        log_gains = np.clip(log_gains, -MAX_LOG_GAIN, MAX_LOG_GAIN)
-    return spectrum * _band_gain(f, grid, log_gains), np.exp(log_gains)
 
 
 def _single_axle_dynamic(
