@@ -132,17 +132,17 @@ def low_speed() -> None:
             print(
                 f"  {speed:7.3f} m/s: {figures['seconds']:.1f} s, peak {figures['peak_MB']:.0f} MB"
             )
-    from railvib.engine import signal
+    from railvib.engine import source_lines
     from railvib.physics.bands import band_values_from_signal
 
     arguments = {"scenario": "site_w", "speed": 10.0, "distance": 30.0, "seed": 1}
     interpolated = np.asarray(railvib.passage_signal(**arguments).velocity)
     railvib.clear_caches()
-    step, signal.soil_line_step = signal.soil_line_step, lambda *args: 0.0
+    step, source_lines.soil_line_step = source_lines.soil_line_step, lambda *args: 0.0
     try:
         direct = np.asarray(railvib.passage_signal(**arguments).velocity)
     finally:
-        signal.soil_line_step = step
+        source_lines.soil_line_step = step
     rms = np.sqrt(np.mean((interpolated - direct) ** 2) / np.mean(direct**2))
     bands_i = np.asarray(band_values_from_signal(interpolated, 1024.0))
     bands_d = np.asarray(band_values_from_signal(direct, 1024.0))

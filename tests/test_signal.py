@@ -267,3 +267,49 @@ def test_a_long_record_is_matched_on_a_less_padded_analysis():
     assert analysis_padding(39.0, grid) == ANALYSIS_PADDING
     assert analysis_padding(100.0, grid) == 3
     assert analysis_padding(446.0, grid) == 1  # 1 m/s: 446 s, 100 lines in the 1 Hz band
+
+
+def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
+    """At 1 m/s (the FMU's lowest train_speed) the source lines are taken in blocks, the filter
+    comes from its spline in log f and the match analyses a less padded record. The direct
+    route of a fast train (one block, the filter on every line, 8 times padded) gives the same
+    passage: band levels within 0.1 dB, the signal within 1 % rms (measured 3e-6 rms and
+    0.006 dB). A short case, so that both routes are cheap: the standard scenario at 10 m, one
+    car, a track section of 32 m (a window of 152 s, 9 247 source lines)."""
+    import dataclasses
+
+    from railvib.base.memo import forget_results
+    from railvib.engine import matching, source_lines
+    from railvib.physics.pulses import LOG_FILTER_RATIO, ExcitationPoints
+
+    scenario = railvib.load_scenario("standard")
+    arguments = dict(
+        scenario=scenario,
+        speed=1.0,
+        distance=10.0,
+        seed=1,
+        points=ExcitationPoints(length=32.0),
+        vehicle=dataclasses.replace(scenario.vehicle, cars=1),
+    )
+    blocked = passage_signal(**arguments)
+    lines, step = blocked.settings["source_lines"], blocked.settings["line_spacing"]
+    assert lines > 4 * source_lines.SOURCE_BLOCK  # the slow route: blocks, ...
+    nodes = np.log(blocked.settings["f_max"] / step) / np.log(LOG_FILTER_RATIO)
+    assert lines > source_lines.FILTER_LINES_PER_NODE * nodes  # ... the filter's spline, ...
+    padding = matching.analysis_padding(blocked.duration, BandGrid())
+    assert padding < matching.ANALYSIS_PADDING  # ... and a less padded analysis
+    forget_results()
+    monkeypatch.setattr(source_lines, "SOURCE_BLOCK", 10**9)
+    monkeypatch.setattr(source_lines, "FILTER_LINES_PER_NODE", np.inf)
+    monkeypatch.setattr(matching, "ANALYSIS_LINES_PER_BAND", 10**9)
+    direct = passage_signal(**arguments)
+    forget_results()
+    assert not np.array_equal(blocked.velocity, direct.velocity)
+    for part in ("velocity", "static", "dynamic"):
+        new, old = np.asarray(getattr(blocked, part)), np.asarray(getattr(direct, part))
+        assert np.sqrt(np.mean((new - old) ** 2) / np.mean(old**2)) < 0.01, part
+        bands_new = band_values_from_signal(new, blocked.sampling_rate)
+        bands_old = band_values_from_signal(old, direct.sampling_rate)
+        live = bands_old > 0.0
+        decibels = 20.0 * np.log10(bands_new[live] / bands_old[live])
+        assert np.max(np.abs(decibels)) < 0.1, part

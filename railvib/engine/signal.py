@@ -21,7 +21,9 @@ The signal is built for one axle and then for the train:
    (below; the point transfer functions H_S(x, y_j, f) are the costly part, one wavenumber
    integral per frequency: on the lines themselves for fast trains, on the soil's own step
    1/(16 tau_max) and spline-interpolated for slow trains, whose long windows have fine
-   lines, :func:`source_transfer`).
+   lines, :func:`source_transfer`; their lines are taken in blocks and the filter H_F comes
+   from a spline in log f, :mod:`.source_lines`, so that neither time nor memory grows much
+   with the window).
 2. **Dynamic loads** of one axle: a random-phase realisation of their spectrum. The energy
    density that :func:`railvib.predict` integrates against |X|² — per irregularity type, the
    band amplitude s_b² times |H H_T|² G on the band grid, linear between its nodes (the
@@ -96,13 +98,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import fft
-from scipy.interpolate import CubicSpline
 
 from ..base.memo import cached
 from ..physics.bands import BandGrid
 from ..physics.irregularity import IrregularitySpectra
-from ..physics.pulses import ExcitationPoints, _filter_statistics, scattered_realisations
-from ..physics.soil import point_transfer_table
+from ..physics.pulses import ExcitationPoints
 from ..physics.track import Track
 from ..physics.vehicle import Vehicle
 from .case import (
@@ -115,7 +115,14 @@ from .case import (
     with_sampling,
 )
 from .matching import match_bands
-from .sources import dynamic_sources, filter_function, grid_transfer, quasi_static
+from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
+    Arrivals,
+    line_filter,
+    soil_line_step,
+    source_lines,
+    source_transfer,
+)
+from .sources import dynamic_sources, grid_transfer, quasi_static
 
 __all__ = ["PassageSignal", "passage_signal", "passage_signal_case"]
 
@@ -128,8 +135,6 @@ MARGIN_DISTANCE = 50.0
 TRAVEL_SPEED_FRACTION = 0.9
 #: Shear-wave velocity assumed when the soil does not say (m/s): a soft soil, a long window.
 FALLBACK_SHEAR_WAVE_VELOCITY = 100.0
-#: Sub-samples per grid line when the dynamic loads' density is averaged over the line's cell.
-CELL_SAMPLES = 16
 #: The modulation of a band's dynamic loads is smoothed to a bandwidth of (band width) / this.
 ENVELOPE_RESOLUTION = 8.0
 
@@ -356,14 +361,13 @@ def _passage(signal: SignalCase) -> PassageSignal:
     case = signal.case
     w = _windows(signal)
     rng = np.random.default_rng(case.seed)
-    v_static_1, transfer, f_source = _single_axle_static(case, w, rng)
+    # the dynamic loads' tables on the band grid first: no array of the lines exists meanwhile
     dynamic = dynamic_sources(case, grid_transfer(case))
     target = dynamic.band_energy(case.grid, case.vehicle, case.speed)[0]
+    v_static_1, f_source, arrivals = _single_axle_static(case, w, dynamic, rng)
     v_dynamic_1 = np.zeros(w.n_axle)
     v_dynamic_1[w.offset : w.offset + w.n_source] = _single_axle_dynamic(
-        dynamic.amplitudes,
-        dynamic.responses[:, 0],
-        transfer[0],
+        arrivals,
         case.points,
         f_source,
         case.speed,
@@ -429,76 +433,21 @@ def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) 
     }
 
 
-def _single_axle_static(case: Case, w: _Windows, rng: np.random.Generator):
+def _single_axle_static(case: Case, w: _Windows, dynamic, rng: np.random.Generator):
     """One axle's static loads over the single-axle window: the quasi-static part on its lines,
     the scattered pulses of one random support on the shorter source window inside it (they
-    need H_S on every line). Returns the samples, H_S on the source lines and those lines."""
+    need H_S on every line: :func:`.source_lines.source_lines`, which also collects the dynamic
+    loads' arrivals). Returns the samples, the source lines and the arrivals."""
     fs, x = w.fs, case.distances
     f_axle = _lines(w.n_axle, fs, w.f_top)
-    h_f = filter_function(case)
-    spectrum = quasi_static(case, x, f_axle, h_f)[0][0]
+    spectrum = quasi_static(case, x, f_axle, line_filter(case, f_axle))[0][0]
     v_static_1 = _synthesise(spectrum * np.exp(2j * np.pi * f_axle * w.start), w.n_axle, fs)
     f_source = _lines(w.n_source, fs, w.f_top)
-    transfer = source_transfer(case.soil, x, f_source, case.points)
-    q = case.stiffness_scatter
-    if q > 0.0:
-        mean, _ = _filter_statistics(h_f, f_source, q)
-        scattered = scattered_realisations(
-            transfer,
-            h_f,
-            mean,
-            f_source,
-            case.points,
-            scatter=q,
-            realisations=1,
-            rng=rng,
-            axle_load=case.vehicle.axle_load,
-            speed=case.speed,
-        )[0, 0]
+    scattered, arrivals = source_lines(case, f_source, dynamic, rng)
+    if scattered is not None:
         shifted = scattered * np.exp(2j * np.pi * f_source * w.source_start)
         v_static_1[w.offset : w.offset + w.n_source] += _synthesise(shifted, w.n_source, fs)
-    return v_static_1, transfer, f_source
-
-
-#: Nodes per period 1/tau of the soil's grid for the point transfer functions: H_S(r, f) varies
-#: in f like exp(-i 2 pi f tau), tau = r / c the travel time of its slowest waves.
-SOIL_NODES_PER_PERIOD = 16
-#: The slowest waves' speed as a fraction of the slowest shear-wave velocity (below the
-#: Rayleigh wave's 0.93 of a soil with Poisson's ratio 1/3).
-SLOWEST_WAVE_FRACTION = 0.85
-
-
-def soil_line_step(soil: object, x: np.ndarray, points: ExcitationPoints) -> float:
-    """The frequency step, Hz, on which H_S at the excitation points is computed and then
-    interpolated: 1 / (16 tau_max), tau_max = r_max / (0.85 v_S,min) the longest travel time
-    from a point (r_max = sqrt(x_max^2 + y_max^2)); inf for a soil without velocities (then
-    the table is computed on the lines themselves)."""
-    slowest = slowest_shear_wave_velocity(soil)
-    if slowest is None:
-        return np.inf
-    r_max = float(np.hypot(np.max(x), np.max(np.abs(points.positions))))
-    return SLOWEST_WAVE_FRACTION * slowest / (SOIL_NODES_PER_PERIOD * r_max)
-
-
-def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
-    """H_S(sqrt(x^2 + y_j^2), f) on the source lines ``f`` (equally spaced), (n_x, n_j, n_f).
-
-    Where the lines are at least as coarse as :func:`soil_line_step`, the table is computed on
-    them (fast trains); on finer lines (slow trains, whose windows are long) it is computed on
-    the soil's step and interpolated by a cubic spline in f (real and imaginary parts), so that
-    the soil's work does not grow with the signal's length. Accuracy against the direct table
-    (site W, 30 m, seed 1): at 10 m/s the signal differs by 6e-6 rms and its band levels by at
-    most 0.003 dB, at 1 m/s by 1.2e-6 rms and 1e-6 dB (``benchmarks/bench_uncertainty.py
-    --low-speed`` prints the 10 m/s figures); the spline's own error is 4e-4 of the table's
-    largest value on a half-space (tests/test_signal.py).
-    """
-    step = soil_line_step(soil, x, points)
-    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
-        return point_transfer_table(soil, x, f, points)
-    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
-    nodes = np.linspace(f[0], f[-1], count)
-    spline = CubicSpline(nodes, point_transfer_table(soil, x, nodes, points), axis=-1)
-    return spline(f)
+    return v_static_1, f_source, arrivals
 
 
 def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
@@ -572,51 +521,29 @@ def dynamic_density(
     return dynamic.amplitudes, dynamic.responses[:, 0]
 
 
-def _single_axle_dynamic(
-    amplitudes, responses, transfer, points, f, speed, grid, rng, n, fs, start
-):
+def _single_axle_dynamic(arrivals: Arrivals, points, f, speed, grid, rng, n, fs, start):
     """One axle's dynamic-load velocity over its source window (n samples from ``start``).
 
-    ``transfer`` is H_S(x, y_j, f) of the excitation points on the window's lines ``f``.
+    ``arrivals`` holds the density of the window's lines ``f`` and its bands' arrivals.
     """
-    lower, upper = grid.edges
-    nodes = grid.frequencies
-    band = np.searchsorted(upper, f, side="right")  # band index of each line (n_bands: above)
-    band = np.minimum(band, lower.size - 1)
-    # the mean of predict's piecewise density over each line's cell [f_n - df/2, f_n + df/2]
-    # (a band narrower than the line spacing keeps its energy)
-    df = f[1] - f[0] if f.size > 1 else f[0]
-    offsets = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES - 0.5
-    sub = f[:, None] + df * offsets[None, :]
-    sub_band = np.searchsorted(upper, sub, side="right")
-    sub_inside = (sub >= lower[0]) & (sub_band < lower.size)
-    sub_band = np.minimum(sub_band, lower.size - 1)
-    density = np.zeros(sub.shape)
-    for amplitude, response in zip(amplitudes, responses, strict=True):
-        density += amplitude[sub_band] ** 2 * np.interp(sub, nodes, response)
-    density = np.where(sub_inside, 0.5 * density / grid.widths[sub_band], 0.0).mean(axis=1)
+    density, band = arrivals.density, arrivals.band
     phases = np.exp(2j * np.pi * rng.uniform(0.0, 1.0, size=f.size))
     lines = np.sqrt(density) * phases * np.exp(2j * np.pi * f * start)
 
     # envelope of each band: when the energy arrives (predict's G, term by term)
-    weights = points.window[:, None] ** 2 * np.abs(transfer) ** 2
-    step = np.angle(transfer[:, 1:] * np.conj(transfer[:, :-1]))
-    delay = -step / (2.0 * np.pi * np.diff(f))[None, :]
-    delay = np.concatenate([delay, delay[:, -1:]], axis=1)
     t = start + np.arange(n) / fs
-    arrivals = points.positions / speed
+    passing = points.positions / speed
     nu = np.fft.rfftfreq(n, 1.0 / fs)
     signal = np.zeros(n)
     inside = density > 0.0
     for b in np.unique(band[inside]):
         members = inside & (band == b)
-        w = weights[:, members]
-        energy = w.sum(axis=1)
+        energy = arrivals.energy[b]
         if not np.any(energy > 0.0):
             continue
-        group = np.sum(w * delay[:, members], axis=1) / np.where(energy > 0.0, energy, 1.0)
-        order = np.argsort(arrivals + group)
-        envelope = np.interp(t, (arrivals + group)[order], energy[order], left=0.0, right=0.0)
+        group = arrivals.moment[b] / np.where(energy > 0.0, energy, 1.0)
+        order = np.argsort(passing + group)
+        envelope = np.interp(t, (passing + group)[order], energy[order], left=0.0, right=0.0)
         # the modulation, smoothed to a bandwidth well inside the band (Gaussian, sigma =
         # width / ENVELOPE_RESOLUTION): a modulation as sharp as the sleeper passage would carry
         # the strong high bands' energy into the weak low ones

@@ -1,0 +1,197 @@
+r"""The source lines of a passage signal: H_S, the scattered pulses and the dynamic loads' arrivals.
+
+:func:`railvib.engine.signal.passage_signal` needs, on every line f_n = n / T_S of one axle's
+source window, the point transfer functions H_S(x, y_j, f_n) of the excitation points, the
+scattered axle pulses of one random support and, per band, when the dynamic loads' energy
+arrives (module docstring of :mod:`railvib.engine.signal`, steps 1 and 2). A slow train's window
+is long and its lines are many (28 000 at 1 m/s): here they are taken in blocks of
+``SOURCE_BLOCK`` lines, H_S comes from the soil's own frequency step and a spline
+(:func:`source_transfer`) and the axle-pulse filter from a spline in log f
+(:func:`line_filter`), so that neither the soil's work nor any (points x lines) array grows
+with the window. A fast train's lines fit in one block and take the filter and H_S on the lines
+themselves.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..physics.bands import BandGrid
+from ..physics.pulses import (
+    LOG_FILTER_RATIO,
+    ExcitationPoints,
+    FilterTable,
+    _filter_statistics,
+    log_spline_filter,
+    scattered_spectra,
+)
+from ..physics.soil import point_transfer_table
+from .case import Case, slowest_shear_wave_velocity
+from .sources import filter_function
+
+__all__ = ["Arrivals", "line_filter", "soil_line_step", "source_lines", "source_transfer"]
+
+#: Sub-samples per grid line when the dynamic loads' density is averaged over the line's cell.
+CELL_SAMPLES = 16
+#: Source lines per block of the synthesis: a slow train's long source window is taken in
+#: blocks of lines, so that no (points x lines) array of all its lines exists (a train faster
+#: than about 15 m/s has one block).
+SOURCE_BLOCK = 2048
+#: The axle-pulse filter is interpolated from a spline in log f where the lines are at least
+#: this many times the spline's nodes (:func:`line_filter`).
+FILTER_LINES_PER_NODE = 8
+
+
+def source_lines(case: Case, f: np.ndarray, dynamic, rng: np.random.Generator):
+    """The source lines ``f`` in blocks of ``SOURCE_BLOCK`` lines: H_S at the excitation points
+    (:func:`source_transfer`), the scattered pulses of one random support on them
+    (:func:`railvib.physics.pulses.scattered_spectra`; None without scatter) and the dynamic
+    loads' :class:`Arrivals`. The support is drawn as ``scattered_realisations`` draws it, so
+    a block changes no number but the order of the arrivals' sums."""
+    points, q = case.points, case.stiffness_scatter
+    transfer_on = _transfer_on_lines(case.soil, case.distances, f, points)
+    arrivals = Arrivals.start(dynamic.amplitudes, dynamic.responses[:, 0], f, case.grid, points)
+    scattered = None
+    if q > 0.0:
+        h_f = line_filter(case, f)
+        mean, _ = _filter_statistics(h_f, f, q)
+        rand = rng.uniform(-1.0, 1.0, size=(1, points.count))
+        scattered = np.empty(f.size, dtype=complex)
+    for start in range(0, f.size, SOURCE_BLOCK):
+        stop = min(start + SOURCE_BLOCK, f.size)
+        low, high = max(start - 1, 0), min(stop + 1, f.size)  # a line either side: group delays
+        transfer = transfer_on(slice(low, high))
+        inner, part = slice(start - low, stop - low), slice(start, stop)
+        if q > 0.0:
+            scattered[part] = scattered_spectra(
+                transfer[..., inner],
+                FilterTable.build(h_f, f[part], q),
+                mean[part],
+                f[part],
+                points,
+                rand,
+                axle_load=case.vehicle.axle_load,
+                speed=case.speed,
+            )[0, 0]
+        arrivals.add(transfer[0], f[low:high], inner, part)
+    return scattered, arrivals
+
+
+def line_filter(case: Case, f: np.ndarray):
+    """The axle-pulse filter H_F(f, scale) of the case for the lines ``f`` (equally spaced).
+
+    Where the lines are at least ``FILTER_LINES_PER_NODE`` times the nodes of
+    :func:`railvib.physics.pulses.log_spline_filter` over their range (a slow train's long
+    window: at 1 m/s 56 000 lines for 1 100 nodes), that spline (relative error below 1e-7);
+    otherwise the filter itself (a train faster than about 10 m/s).
+    """
+    h_f = filter_function(case)
+    nodes = np.log(f[-1] / f[0]) / np.log(LOG_FILTER_RATIO) if f.size > 1 else np.inf
+    if f.size < FILTER_LINES_PER_NODE * nodes:
+        return h_f
+    return log_spline_filter(h_f, float(f[0]), float(f[-1]))
+
+
+#: Nodes per period 1/tau of the soil's grid for the point transfer functions: H_S(r, f) varies
+#: in f like exp(-i 2 pi f tau), tau = r / c the travel time of its slowest waves.
+SOIL_NODES_PER_PERIOD = 16
+#: The slowest waves' speed as a fraction of the slowest shear-wave velocity (below the
+#: Rayleigh wave's 0.93 of a soil with Poisson's ratio 1/3).
+SLOWEST_WAVE_FRACTION = 0.85
+
+
+def soil_line_step(soil: object, x: np.ndarray, points: ExcitationPoints) -> float:
+    """The frequency step, Hz, on which H_S at the excitation points is computed and then
+    interpolated: 1 / (16 tau_max), tau_max = r_max / (0.85 v_S,min) the longest travel time
+    from a point (r_max = sqrt(x_max^2 + y_max^2)); inf for a soil without velocities (then
+    the table is computed on the lines themselves)."""
+    slowest = slowest_shear_wave_velocity(soil)
+    if slowest is None:
+        return np.inf
+    r_max = float(np.hypot(np.max(x), np.max(np.abs(points.positions))))
+    return SLOWEST_WAVE_FRACTION * slowest / (SOIL_NODES_PER_PERIOD * r_max)
+
+
+def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
+    """H_S(sqrt(x^2 + y_j^2), f) on the source lines ``f`` (equally spaced), (n_x, n_j, n_f).
+
+    Where the lines are at least as coarse as :func:`soil_line_step`, the table is computed on
+    them (fast trains); on finer lines (slow trains, whose windows are long) it is computed on
+    the soil's step and interpolated by a cubic spline in f (real and imaginary parts), so that
+    the soil's work does not grow with the signal's length. Accuracy against the direct table
+    (site W, 30 m, seed 1): at 10 m/s the signal differs by 6e-6 rms and its band levels by at
+    most 0.003 dB, at 1 m/s by 1.2e-6 rms and 1e-6 dB (``benchmarks/bench_uncertainty.py
+    --low-speed`` prints the 10 m/s figures); the spline's own error is 4e-4 of the table's
+    largest value on a half-space (tests/test_signal.py).
+    """
+    return _transfer_on_lines(soil, x, f, points)(slice(None))
+
+
+def _transfer_on_lines(soil: object, x: np.ndarray, f: np.ndarray, points):
+    """:func:`source_transfer` as a function of a slice of the lines ``f``: on a slow train's
+    fine lines the spline is evaluated block by block, never on all lines at once."""
+    step = soil_line_step(soil, x, points)
+    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
+        table = point_transfer_table(soil, x, f, points)
+        return lambda part: table[..., part]
+    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
+    nodes = np.linspace(f[0], f[-1], count)
+    spline = CubicSpline(nodes, point_transfer_table(soil, x, nodes, points), axis=-1)
+    return lambda part: spline(f[part])
+
+
+@dataclass
+class Arrivals:
+    """The dynamic loads of one axle on the source lines, and when each band's energy arrives.
+
+    ``density`` is the energy density of each line (predict's, averaged over the line's cell),
+    ``band`` its band index (n_bands: above the bands); per band and excitation point,
+    ``energy`` is Σ h_j² |H_S(x, y_j, f)|² over the band's lines with energy and ``moment`` the
+    same sum weighted by the group delay of H_S (s), filled block by block (:meth:`add`).
+    """
+
+    density: np.ndarray
+    band: np.ndarray
+    energy: np.ndarray
+    moment: np.ndarray
+    window: np.ndarray
+
+    @classmethod
+    def start(cls, amplitudes, responses, f, grid: BandGrid, points: ExcitationPoints):
+        """The density of the lines ``f``, and empty sums."""
+        lower, upper = grid.edges
+        nodes = grid.frequencies
+        band = np.searchsorted(upper, f, side="right")  # band index of each line
+        band = np.minimum(band, lower.size - 1)
+        # the mean of predict's piecewise density over each line's cell [f_n - df/2, f_n + df/2]
+        # (a band narrower than the line spacing keeps its energy)
+        df = f[1] - f[0] if f.size > 1 else f[0]
+        offsets = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES - 0.5
+        sub = f[:, None] + df * offsets[None, :]
+        sub_band = np.searchsorted(upper, sub, side="right")
+        sub_inside = (sub >= lower[0]) & (sub_band < lower.size)
+        sub_band = np.minimum(sub_band, lower.size - 1)
+        density = np.zeros(sub.shape)
+        for amplitude, response in zip(amplitudes, responses, strict=True):
+            density += amplitude[sub_band] ** 2 * np.interp(sub, nodes, response)
+        density = np.where(sub_inside, 0.5 * density / grid.widths[sub_band], 0.0).mean(axis=1)
+        shape = (lower.size, points.count)
+        return cls(density, band, np.zeros(shape), np.zeros(shape), points.window**2)
+
+    def add(self, transfer: np.ndarray, f: np.ndarray, inner: slice, part: slice) -> None:
+        """Add the lines ``part``: ``transfer`` is H_S(x, y_j, f) on the lines ``f``, which are
+        those lines (``inner`` of ``f``) and the next and previous line where there are."""
+        weights = self.window[:, None] * np.abs(transfer[:, inner]) ** 2
+        step = np.angle(transfer[:, 1:] * np.conj(transfer[:, :-1]))
+        delay = -step / (2.0 * np.pi * np.diff(f))[None, :]
+        delay = np.concatenate([delay, delay[:, -1:]], axis=1)[:, inner]
+        band = self.band[part]
+        inside = self.density[part] > 0.0
+        for b in np.unique(band[inside]):
+            members = inside & (band == b)
+            w = weights[:, members]
+            self.energy[b] += w.sum(axis=1)
+            self.moment[b] += np.sum(w * delay[:, members], axis=1)
