@@ -138,12 +138,17 @@ def test_scattered_spectra_of_the_drawn_supports_are_the_realisations(monkeypatc
     )  # fmt: skip
     rand = np.random.default_rng(8).uniform(-1.0, 1.0, size=(3, points.count))
     table = pulses.FilterTable.build(h, f, 0.4)
+
+    def deviation(part):
+        return table.interpolate(rand, part) - mean[part, None, None]
+
+    options.update(realisations=3)
     np.testing.assert_array_equal(
-        pulses.scattered_spectra(transfer, table, mean, f, points, rand, **options), drawn
+        pulses.scattered_spectra(transfer, deviation, f, points, **options), drawn
     )
     monkeypatch.setattr(pulses, "_SCATTERED_CHUNK", 20 * 3 * points.count)
     np.testing.assert_array_equal(
-        pulses.scattered_spectra(transfer, table, mean, f, points, rand, **options), drawn
+        pulses.scattered_spectra(transfer, deviation, f, points, **options), drawn
     )
 
 
@@ -161,11 +166,12 @@ def test_filter_statistics_in_chunks_equal_one_pass(monkeypatch):
 
 
 @pytest.mark.parametrize("kind", ["paper", "track"])
-def test_log_spline_filter_reproduces_the_filter(kind):
-    """The spline in log f on nodes 1.01 apart: within 1e-6 of each value (the track's filter
-    of the standard scenario at 1 m/s, the paper's at 160 km/h), for every support scale."""
+def test_the_log_frequency_filter_reproduces_the_filter_on_the_lines(kind):
+    """Splines in log f on nodes 1.01 apart: μ, σ² and the deviations of a drawn support within
+    1e-6 of their largest values of those on every line (a slow train's 28 000 lines; the
+    track's filter of the standard scenario at 1 m/s, the paper's at 160 km/h)."""
     import railvib
-    from railvib.physics.pulses import log_spline_filter
+    from railvib.physics.pulses import FilterTable, LogFrequencyFilter, _filter_statistics
     from railvib.physics.track_response import support_filter
 
     if kind == "paper":
@@ -176,15 +182,18 @@ def test_log_spline_filter_reproduces_the_filter(kind):
         def h(f, scale):
             return support_filter(scenario.track, scenario.soil, f, 1.0, support_scale=scale)
 
-    f = np.arange(1, 28_001) * 0.01  # a slow train's lines, 0.01 to 280 Hz
-    scale = 1.0 + 0.5 * np.linspace(-1.0, 1.0, 5)[:, None]
-    interpolated = log_spline_filter(h, f[0], f[-1])
-    exact = h(f[None, :], scale)
-    values = interpolated(f[None, :], scale)
-    assert values.shape == exact.shape
-    assert np.max(np.abs(values - exact) / np.abs(exact)) < 1e-6
-    single = interpolated(f, np.ones(1))  # one scale, the shape of f
-    np.testing.assert_allclose(single, h(f, np.ones(1)), rtol=1e-6)
+    f = np.arange(1, 28_001) * 0.01  # 0.01 to 280 Hz
+    smooth = LogFrequencyFilter.build(h, f[0], f[-1], 0.5)
+    assert smooth.nodes.size == LogFrequencyFilter.node_count(f[0], f[-1]) < f.size / 25
+    mean, variance = _filter_statistics(h, f, 0.5)
+    spline_mean, spline_variance = smooth.statistics(f)
+    assert np.max(np.abs(spline_mean - mean)) < 1e-6 * np.max(np.abs(mean))
+    assert np.max(np.abs(spline_variance - variance)) < 1e-6 * np.max(variance)
+    rand = np.random.default_rng(6).uniform(-1.0, 1.0, size=(2, 30))
+    exact = FilterTable.build(h, f, 0.5).interpolate(rand, slice(None)) - mean[:, None, None]
+    interpolated = smooth.deviation(rand)(f)
+    assert interpolated.shape == exact.shape == (f.size, 2, 30)
+    assert np.max(np.abs(interpolated - exact)) < 1e-6 * np.max(np.abs(exact))
 
 
 # ----------------------------------------------------------------------------------------------

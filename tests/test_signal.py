@@ -280,7 +280,7 @@ def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
 
     from railvib.base.memo import forget_results
     from railvib.engine import matching, source_lines
-    from railvib.physics.pulses import LOG_FILTER_RATIO, ExcitationPoints
+    from railvib.physics.pulses import ExcitationPoints, LogFrequencyFilter
 
     scenario = railvib.load_scenario("standard")
     arguments = dict(
@@ -294,7 +294,7 @@ def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
     blocked = passage_signal(**arguments)
     lines, step = blocked.settings["source_lines"], blocked.settings["line_spacing"]
     assert lines > 4 * source_lines.SOURCE_BLOCK  # the slow route: blocks, ...
-    nodes = np.log(blocked.settings["f_max"] / step) / np.log(LOG_FILTER_RATIO)
+    nodes = LogFrequencyFilter.node_count(step, lines * step)
     assert lines > source_lines.FILTER_LINES_PER_NODE * nodes  # ... the filter's spline, ...
     padding = matching.analysis_padding(blocked.duration, BandGrid())
     assert padding < matching.ANALYSIS_PADDING  # ... and a less padded analysis

@@ -117,7 +117,7 @@ from .case import (
 from .matching import match_bands
 from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
     Arrivals,
-    line_filter,
+    line_statistics,
     soil_line_step,
     source_lines,
     source_transfer,
@@ -440,7 +440,7 @@ def _single_axle_static(case: Case, w: _Windows, dynamic, rng: np.random.Generat
     loads' arrivals). Returns the samples, the source lines and the arrivals."""
     fs, x = w.fs, case.distances
     f_axle = _lines(w.n_axle, fs, w.f_top)
-    spectrum = quasi_static(case, x, f_axle, line_filter(case, f_axle))[0][0]
+    spectrum = quasi_static(case, x, f_axle, statistics=line_statistics(case, f_axle))[0][0]
     v_static_1 = _synthesise(spectrum * np.exp(2j * np.pi * f_axle * w.start), w.n_axle, fs)
     f_source = _lines(w.n_source, fs, w.f_top)
     scattered, arrivals = source_lines(case, f_source, dynamic, rng)

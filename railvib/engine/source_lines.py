@@ -21,18 +21,24 @@ from scipy.interpolate import CubicSpline
 
 from ..physics.bands import BandGrid
 from ..physics.pulses import (
-    LOG_FILTER_RATIO,
     ExcitationPoints,
     FilterTable,
+    LogFrequencyFilter,
     _filter_statistics,
-    log_spline_filter,
     scattered_spectra,
 )
 from ..physics.soil import point_transfer_table
 from .case import Case, slowest_shear_wave_velocity
 from .sources import filter_function
 
-__all__ = ["Arrivals", "line_filter", "soil_line_step", "source_lines", "source_transfer"]
+__all__ = [
+    "Arrivals",
+    "line_filter",
+    "line_statistics",
+    "soil_line_step",
+    "source_lines",
+    "source_transfer",
+]
 
 #: Sub-samples per grid line when the dynamic loads' density is averaged over the line's cell.
 CELL_SAMPLES = 16
@@ -49,16 +55,13 @@ def source_lines(case: Case, f: np.ndarray, dynamic, rng: np.random.Generator):
     """The source lines ``f`` in blocks of ``SOURCE_BLOCK`` lines: H_S at the excitation points
     (:func:`source_transfer`), the scattered pulses of one random support on them
     (:func:`railvib.physics.pulses.scattered_spectra`; None without scatter) and the dynamic
-    loads' :class:`Arrivals`. The support is drawn as ``scattered_realisations`` draws it, so
-    a block changes no number but the order of the arrivals' sums."""
+    loads' :class:`Arrivals`. The support is drawn as ``scattered_realisations`` draws it."""
     points, q = case.points, case.stiffness_scatter
     transfer_on = _transfer_on_lines(case.soil, case.distances, f, points)
     arrivals = Arrivals.start(dynamic.amplitudes, dynamic.responses[:, 0], f, case.grid, points)
     scattered = None
     if q > 0.0:
-        h_f = line_filter(case, f)
-        mean, _ = _filter_statistics(h_f, f, q)
-        rand = rng.uniform(-1.0, 1.0, size=(1, points.count))
+        deviation_on = _deviations(case, f, rng.uniform(-1.0, 1.0, size=(1, points.count)))
         scattered = np.empty(f.size, dtype=complex)
     for start in range(0, f.size, SOURCE_BLOCK):
         stop = min(start + SOURCE_BLOCK, f.size)
@@ -68,11 +71,10 @@ def source_lines(case: Case, f: np.ndarray, dynamic, rng: np.random.Generator):
         if q > 0.0:
             scattered[part] = scattered_spectra(
                 transfer[..., inner],
-                FilterTable.build(h_f, f[part], q),
-                mean[part],
+                deviation_on(part),
                 f[part],
                 points,
-                rand,
+                realisations=1,
                 axle_load=case.vehicle.axle_load,
                 speed=case.speed,
             )[0, 0]
@@ -80,19 +82,53 @@ def source_lines(case: Case, f: np.ndarray, dynamic, rng: np.random.Generator):
     return scattered, arrivals
 
 
-def line_filter(case: Case, f: np.ndarray):
-    """The axle-pulse filter H_F(f, scale) of the case for the lines ``f`` (equally spaced).
+def _deviations(case: Case, f: np.ndarray, rand: np.ndarray):
+    """H_F(f; 1 + q rand_j) − μ(f) of the support ``rand`` on a block ``part`` of the lines
+    ``f``, as :func:`railvib.physics.pulses.scattered_spectra` takes it: from a
+    :class:`~railvib.physics.pulses.FilterTable` of the block's lines, or for many lines from
+    the :class:`~railvib.physics.pulses.LogFrequencyFilter` (:func:`line_filter`)."""
+    q, smooth = case.stiffness_scatter, line_filter(case, f)
+    if smooth is not None:
+        deviation = smooth.deviation(rand)
 
-    Where the lines are at least ``FILTER_LINES_PER_NODE`` times the nodes of
-    :func:`railvib.physics.pulses.log_spline_filter` over their range (a slow train's long
-    window: at 1 m/s 56 000 lines for 1 100 nodes), that spline (relative error below 1e-7);
-    otherwise the filter itself (a train faster than about 10 m/s).
-    """
+        def on_spline(part: slice):
+            values = deviation(f[part])
+            return lambda local: values[local]
+
+        return on_spline
     h_f = filter_function(case)
-    nodes = np.log(f[-1] / f[0]) / np.log(LOG_FILTER_RATIO) if f.size > 1 else np.inf
+    mean, _ = _filter_statistics(h_f, f, q)
+
+    def on_lines(part: slice):
+        table, block_mean = FilterTable.build(h_f, f[part], q), mean[part]
+        return lambda local: table.interpolate(rand, local) - block_mean[local, None, None]
+
+    return on_lines
+
+
+def line_filter(case: Case, f: np.ndarray) -> LogFrequencyFilter | None:
+    """The axle-pulse filter of the case on a spline in log f for the lines ``f``, or None.
+
+    Where the lines (equally spaced) are at least ``FILTER_LINES_PER_NODE`` times the nodes of
+    a :class:`~railvib.physics.pulses.LogFrequencyFilter` over their range (a slow train's long
+    window: at 1 m/s 56 000 lines for 1 100 nodes), that filter (its values within 1e-7);
+    otherwise None: the filter on the lines themselves (a train faster than about 10 m/s).
+    """
+    if f.size < 2:
+        return None
+    nodes = LogFrequencyFilter.node_count(float(f[0]), float(f[-1]))
     if f.size < FILTER_LINES_PER_NODE * nodes:
-        return h_f
-    return log_spline_filter(h_f, float(f[0]), float(f[-1]))
+        return None
+    return LogFrequencyFilter.build(
+        filter_function(case), float(f[0]), float(f[-1]), case.stiffness_scatter
+    )
+
+
+def line_statistics(case: Case, f: np.ndarray):
+    """μ and σ² of the case's axle-pulse filter on the lines ``f``: from :func:`line_filter`'s
+    spline for many lines, None otherwise (then the filter on the lines: ``quasi_static``)."""
+    smooth = line_filter(case, f)
+    return None if smooth is None else smooth.statistics(f)
 
 
 #: Nodes per period 1/tau of the soil's grid for the point transfer functions: H_S(r, f) varies

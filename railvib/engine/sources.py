@@ -70,14 +70,18 @@ def filter_function(case):
     return computed
 
 
-def quasi_static(case, x: np.ndarray, f: np.ndarray, h_f=None):
+def quasi_static(case, x: np.ndarray, f: np.ndarray, h_f=None, statistics=None):
     """One axle's quasi-static velocity spectrum V(x, f), m/s·s, with μ and σ² of H_F.
 
     ``iω F_0 μ(ω) Ĥ_S(x, ω/v_T, ω) / v_T`` (t = 0 when the axle is at y = 0), shape (n_x, n_f);
-    returns ``(spectrum, mean, variance)``.
+    returns ``(spectrum, mean, variance)``. ``statistics``, when given, is (μ, σ²) of H_F on
+    ``f`` (a slow passage's spline of them); otherwise they are computed from ``h_f`` (default
+    the case's filter) on ``f``.
     """
-    h_f = filter_function(case) if h_f is None else h_f
-    mean, variance = _filter_statistics(h_f, f, case.stiffness_scatter)
+    if statistics is None:
+        h_f = filter_function(case) if h_f is None else h_f
+        statistics = _filter_statistics(h_f, f, case.stiffness_scatter)
+    mean, variance = statistics
     omega = 2.0 * np.pi * f
     load = case.vehicle.axle_load
     spectrum = 1j * omega * load * mean * _moving_load_transfer(case.soil, x, f, case.speed)

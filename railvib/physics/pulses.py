@@ -185,55 +185,8 @@ def _statistics_at(filter_function, f, scales, weights):
 _STATISTICS_CHUNK = 8192
 #: Elements (frequencies x realisations x points) per chunk of :func:`scattered_spectra`.
 _SCATTERED_CHUNK = 2_000_000
-#: Ratio of neighbouring nodes of :func:`log_spline_filter`.
+#: Ratio of neighbouring nodes of :class:`LogFrequencyFilter`.
 LOG_FILTER_RATIO = 1.01
-
-
-def log_spline_filter(
-    filter_function: FilterFunction, f_low: float, f_high: float, *, ratio: float = LOG_FILTER_RATIO
-) -> FilterFunction:
-    """``filter_function`` on geometric nodes from ``f_low`` to ``f_high``, a spline in log f.
-
-    Both axle-pulse filters are static: H_F depends on f only through ξ = ω / v_T (the track's
-    H_sT) or f / f_0 (the paper's), smoothly and without resonances, so that in log f it has the
-    same shape at every speed. A long window (a slow train) has many lines; this evaluates H_F
-    once per node and per distinct support scale and interpolates it by a cubic spline in
-    log f (real and imaginary parts). Accuracy, nodes a ratio 1.01 apart: relative error below
-    1e-7 of the value and 2e-9 of the largest value over 0.005–282 Hz for the track filter
-    of site W at 1, 10 and 44 m/s and scales 0.5–1.5 (tests/test_pulses.py checks 1e-6 for the
-    paper's and the track's filter).
-
-    Parameters
-    ----------
-    filter_function : callable
-        H_F(f, scale).
-    f_low, f_high : float
-        The frequency range of the nodes, Hz, 0 < f_low < f_high; the returned function is
-        meant for frequencies in it (outside, the spline extrapolates).
-    ratio : float
-        Ratio of neighbouring nodes, > 1.
-
-    Returns
-    -------
-    callable
-        H_F(f, scale) for frequencies ``f`` along the last axis (other axes of length 1) and
-        ``scale`` constant along it (last axis of length 1, or a scalar); the spline of each
-        distinct ``scale`` is kept (a few: the quadrature's and the table's).
-    """
-    count = int(np.ceil(np.log(f_high / f_low) / np.log(ratio))) + 1
-    nodes = np.geomspace(f_low, f_high, max(count, 4))
-    splines: dict = {}
-
-    def interpolated(f: np.ndarray, scale: np.ndarray) -> np.ndarray:
-        f, scale = np.asarray(f, dtype=float), np.asarray(scale, dtype=float)
-        key = (scale.shape, scale.tobytes())
-        if key not in splines:
-            at_nodes = filter_function(nodes.reshape((1,) * max(f.ndim - 1, 0) + (-1,)), scale)
-            splines[key] = CubicSpline(np.log(nodes), at_nodes, axis=-1)
-        shape = np.broadcast_shapes(f.shape[:-1] + (1,), scale.shape)[:-1] + f.shape[-1:]
-        return splines[key](np.log(f.reshape(-1))).reshape(shape)
-
-    return interpolated
 
 
 def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np.ndarray:
@@ -387,6 +340,73 @@ class FilterTable:
         return values[:, index] * (1.0 - weight) + values[:, index + 1] * weight
 
 
+@dataclass(frozen=True)
+class LogFrequencyFilter:
+    """H_F's mean, variance and deviations on geometric nodes in f, cubic splines in log f.
+
+    Both axle-pulse filters are static: H_F depends on f only through ξ = ω / v_T (the track's
+    H_sT) or f / f_0 (the paper's), smoothly and without resonances, so that in log f it has the
+    same shape at every speed. A slow train's long window has many lines (56 000 at 1 m/s); its
+    mean μ, variance σ² and the deviations H_F(f; 1 + q rand_j) − μ of a drawn support are
+    computed on the nodes (about 1 000 from 0.005 to 282 Hz, 1.01 apart) and interpolated by
+    cubic splines in log f (real and imaginary parts), instead of H_F at every line for every
+    quadrature node and table node. Accuracy against the same quantities on the lines (the
+    track filter of site W at 1, 10 and 44 m/s, scales 0.5–1.5): H_F itself within 1e-7 of
+    its value and 2e-9 of its largest value; tests/test_pulses.py checks μ, σ² and the
+    deviations to 1e-6 of their largest values for the paper's and the track's filter.
+
+    Attributes
+    ----------
+    nodes : ndarray
+        Geometric nodes, Hz.
+    mean, variance : ndarray
+        μ and σ² at the nodes (:func:`filter_statistics`).
+    table : FilterTable or None
+        H_F at the nodes over rand (None without scatter).
+    """
+
+    nodes: np.ndarray
+    mean: np.ndarray
+    variance: np.ndarray
+    table: FilterTable | None
+
+    @classmethod
+    def build(
+        cls,
+        filter_function: FilterFunction,
+        f_low: float,
+        f_high: float,
+        scatter: float,
+        *,
+        ratio: float = LOG_FILTER_RATIO,
+    ) -> LogFrequencyFilter:
+        """Nodes from ``f_low`` to ``f_high`` (Hz, 0 < f_low < f_high) about ``ratio`` (> 1)
+        apart, for the scatter q in [0, 1) (checked by the caller)."""
+        nodes = np.geomspace(f_low, f_high, cls.node_count(f_low, f_high, ratio))
+        mean, variance = _filter_statistics(filter_function, nodes, scatter)
+        table = FilterTable.build(filter_function, nodes, scatter) if scatter > 0.0 else None
+        return cls(nodes=nodes, mean=mean, variance=variance, table=table)
+
+    @staticmethod
+    def node_count(f_low: float, f_high: float, ratio: float = LOG_FILTER_RATIO) -> int:
+        """The nodes from ``f_low`` to ``f_high`` at most ``ratio`` apart (at least 4)."""
+        return max(4, int(np.ceil(np.log(f_high / f_low) / np.log(ratio))) + 1)
+
+    def _spline(self, values: np.ndarray) -> CubicSpline:
+        return CubicSpline(np.log(self.nodes), values, axis=0)
+
+    def statistics(self, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """μ and σ² (>= 0) at the frequencies ``f`` (Hz, inside the nodes' range)."""
+        log_f = np.log(f)
+        return self._spline(self.mean)(log_f), np.maximum(self._spline(self.variance)(log_f), 0.0)
+
+    def deviation(self, rand: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+        """H_F(f; 1 + q rand) − μ(f) of the supports ``rand`` (values in [−1, 1]) as a function
+        of frequencies f (Hz, inside the nodes' range): shape (n_f, *rand.shape)."""
+        spline = self._spline(self.table.interpolate(rand, slice(None)) - self.mean[:, None, None])
+        return lambda f: spline(np.log(f))
+
+
 def scattered_realisations(
     transfer: np.ndarray,
     filter_function: FilterFunction,
@@ -412,30 +432,33 @@ def scattered_realisations(
     rand = rng.uniform(-1.0, 1.0, size=(realisations, points.count))
     if table is None:
         table = FilterTable.build(filter_function, f, scatter)
+
+    def deviation(part: slice) -> np.ndarray:
+        return table.interpolate(rand, part) - mean[part, None, None]
+
     return scattered_spectra(
-        transfer, table, mean, f, points, rand, axle_load=axle_load, speed=speed
+        transfer, deviation, f, points, realisations=realisations, axle_load=axle_load, speed=speed
     )
 
 
 def scattered_spectra(
     transfer: np.ndarray,
-    table: FilterTable,
-    mean: np.ndarray,
+    deviation: Callable[[slice], np.ndarray],
     f: np.ndarray,
     points: ExcitationPoints,
-    rand: np.ndarray,
     *,
+    realisations: int,
     axle_load: float,
     speed: float,
 ) -> np.ndarray:
-    """:func:`scattered_realisations` of given supports rand_rj, (realisations, points).
+    """:func:`scattered_realisations` of given supports, m/s·s, (realisations, n_x, n_f).
 
-    ``table`` holds H_F on the frequencies ``f`` (the same columns), ``mean`` is μ on them. The
-    frequencies are taken in chunks: no (frequencies × realisations × points) temporary has
-    more than 2 million elements (32 MB), however many frequencies there are.
+    ``deviation(part)`` is H_F(f; 1 + q rand_rj) − μ(f) of the supports at the frequencies
+    ``f[part]``, shape (n_part, realisations, points). The frequencies are taken in chunks: no
+    (frequencies × realisations × points) temporary has more than 2 million elements (32 MB),
+    however many frequencies there are.
     """
     y = points.positions
-    realisations = rand.shape[0]
     omega = 2.0 * np.pi * f
     result = np.empty((f.size, realisations, transfer.shape[0]), dtype=complex)
     chunk = max(1, _SCATTERED_CHUNK // max(1, realisations * y.size))
@@ -447,7 +470,6 @@ def scattered_spectra(
             np.transpose(transfer[..., part], (2, 1, 0))
             * (points.window[None, :] * delay)[:, :, None]
         )
-        deviation = table.interpolate(rand, part) - mean[part, None, None]
-        result[part] = deviation @ coefficients
+        result[part] = deviation(part) @ coefficients
     dt = points.spacing / speed
     return np.transpose(1j * omega[:, None, None] * axle_load * dt * result, (1, 2, 0))
