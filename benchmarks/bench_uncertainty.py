@@ -11,11 +11,15 @@ Prints, wall-clock on this machine (no assertion):
   intervals, the inputs by their RBD-FAST S1, and the run's time;
 - the whole command line (``railvib uncertainty``, a fresh process) for ``--compare`` samples on
   1 and on 2 workers, and the speed-up;
-- with ``--low-speed``: one cold passage (site W, 30 m) in a fresh process with
-  ``RAILVIB_MODELS`` set to a copy of ``models/`` without ``tables/``, at 160 km/h and at
-  1 m/s: time and peak memory (ru_maxrss); and at 10 m/s the signal with the soil table
-  interpolated from the soil's step against the direct table (rms difference, largest band
-  level difference).
+- with ``--low-speed`` (``--only-low-speed``: nothing else): one cold passage (site W, 30 m)
+  in a fresh process with ``RAILVIB_MODELS`` set to a copy of ``models/`` without
+  ``tables/``, at 160 km/h and at 1 m/s, three interleaved rounds: time and peak memory
+  (ru_maxrss), their medians and the 1 m/s run against the 160 km/h run; at 1 m/s (seeds 1
+  and 2) the signal and its dynamic part against the direct route of a fast train (the
+  source lines in one block, the filter on every line, the match 8 times padded, the axle
+  sequence line by line); and at
+  10 m/s the signal with the soil table interpolated from the soil's step against the direct
+  table (rms difference, largest band level difference).
 """
 
 from __future__ import annotations
@@ -115,27 +119,94 @@ peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(json.dumps({"seconds": seconds, "peak_MB": peak}))
 """
 
+#: Fresh processes per speed of the low-speed figures (interleaved; the medians are printed).
+LOW_SPEED_ROUNDS = 3
+
 
 def low_speed() -> None:
     models = Path(__file__).resolve().parent.parent / "models"
+    figures: dict[float, list[dict]] = {160 / 3.6: [], 1.0: []}
     with tempfile.TemporaryDirectory() as folder:
         copy = Path(folder) / "models"
         shutil.copytree(models, copy, ignore=shutil.ignore_patterns("tables"))
         environment = {**os.environ, "RAILVIB_MODELS": str(copy)}
-        print("\none cold passage, site W, 30 m, fresh process, models without tables:")
-        for speed in (160 / 3.6, 1.0):
-            completed = subprocess.run(
-                [sys.executable, "-c", _PASSAGE, repr(speed)],
-                check=True, capture_output=True, text=True, env=environment,
-            )  # fmt: skip
-            figures = json.loads(completed.stdout)
-            print(
-                f"  {speed:7.3f} m/s: {figures['seconds']:.1f} s, peak {figures['peak_MB']:.0f} MB"
-            )
-    from railvib.engine import source_lines
+        for _ in range(LOW_SPEED_ROUNDS):
+            for speed, runs in figures.items():
+                completed = subprocess.run(
+                    [sys.executable, "-c", _PASSAGE, repr(speed)],
+                    check=True, capture_output=True, text=True, env=environment,
+                )  # fmt: skip
+                runs.append(json.loads(completed.stdout))
+    print(
+        f"\none cold passage, site W, 30 m, fresh process, models without tables "
+        f"(median of {LOW_SPEED_ROUNDS}, each run in brackets):"
+    )
+    medians = {}
+    for speed, runs in figures.items():
+        seconds = sorted(run["seconds"] for run in runs)
+        peaks = sorted(run["peak_MB"] for run in runs)
+        medians[speed] = seconds[len(runs) // 2], peaks[len(runs) // 2]
+        each = ", ".join(f"{run['seconds']:.1f} s {run['peak_MB']:.0f} MB" for run in runs)
+        print(
+            f"  {speed:7.3f} m/s: {medians[speed][0]:.1f} s, peak {medians[speed][1]:.0f} MB "
+            f"[{each}]"
+        )
+    (fast_s, fast_mb), (slow_s, slow_mb) = medians[160 / 3.6], medians[1.0]
+    print(
+        f"  1 m/s against 160 km/h: {slow_s / fast_s:.2f} times the time, "
+        f"{slow_mb - fast_mb:+.0f} MB peak"
+    )
+    _direct_route(1.0)
+    _direct_soil_table(10.0)
+
+
+def _differences(new, old, fs: float) -> str:
     from railvib.physics.bands import band_values_from_signal
 
-    arguments = {"scenario": "site_w", "speed": 10.0, "distance": 30.0, "seed": 1}
+    new, old = np.asarray(new), np.asarray(old)
+    rms = np.sqrt(np.mean((new - old) ** 2) / np.mean(old**2))
+    bands_new = np.asarray(band_values_from_signal(new, fs))
+    bands_old = np.asarray(band_values_from_signal(old, fs))
+    live = bands_old > 0
+    decibels = np.max(np.abs(20 * np.log10(bands_new[live] / bands_old[live])))
+    return f"rms difference {rms:.1e}, largest band level difference {decibels:.4f} dB"
+
+
+def _direct_route(speed: float) -> None:
+    """A slow passage against the direct route of a fast train: the source lines in one block,
+    the filter on every line, the match on an 8 times padded analysis, the axle sequence one
+    exponential per line and axle."""
+    from railvib.base.memo import forget_results
+    from railvib.engine import matching, signal, source_lines
+
+    arguments = {"scenario": "site_w", "speed": speed, "distance": 30.0}
+    for seed in (1, 2):
+        railvib.clear_caches()
+        new = railvib.passage_signal(**arguments, seed=seed)
+        forget_results()
+        saved = source_lines.SOURCE_BLOCK, source_lines.FILTER_LINES_PER_NODE
+        padding, sequence = matching.ANALYSIS_LINES_PER_BAND, signal.SEQUENCE_BLOCKED_LINES
+        source_lines.SOURCE_BLOCK, source_lines.FILTER_LINES_PER_NODE = 10**9, np.inf
+        matching.ANALYSIS_LINES_PER_BAND = signal.SEQUENCE_BLOCKED_LINES = 10**9
+        try:
+            old = railvib.passage_signal(**arguments, seed=seed)
+        finally:
+            source_lines.SOURCE_BLOCK, source_lines.FILTER_LINES_PER_NODE = saved
+            matching.ANALYSIS_LINES_PER_BAND = padding
+            signal.SEQUENCE_BLOCKED_LINES = sequence
+            forget_results()
+        for part in ("velocity", "dynamic"):
+            print(
+                f"  {speed:g} m/s, seed {seed}, {part}, blocks against the direct route: "
+                + _differences(getattr(new, part), getattr(old, part), new.sampling_rate)
+            )
+
+
+def _direct_soil_table(speed: float) -> None:
+    from railvib.engine import source_lines
+
+    arguments = {"scenario": "site_w", "speed": speed, "distance": 30.0, "seed": 1}
+    railvib.clear_caches()
     interpolated = np.asarray(railvib.passage_signal(**arguments).velocity)
     railvib.clear_caches()
     step, source_lines.soil_line_step = source_lines.soil_line_step, lambda *args: 0.0
@@ -143,14 +214,9 @@ def low_speed() -> None:
         direct = np.asarray(railvib.passage_signal(**arguments).velocity)
     finally:
         source_lines.soil_line_step = step
-    rms = np.sqrt(np.mean((interpolated - direct) ** 2) / np.mean(direct**2))
-    bands_i = np.asarray(band_values_from_signal(interpolated, 1024.0))
-    bands_d = np.asarray(band_values_from_signal(direct, 1024.0))
-    live = bands_d > 0
-    decibels = np.max(np.abs(20 * np.log10(bands_i[live] / bands_d[live])))
     print(
-        f"  10 m/s, interpolated against direct soil table: rms difference {rms:.1e}, "
-        f"largest band level difference {decibels:.4f} dB"
+        f"  {speed:g} m/s, interpolated against direct soil table: "
+        + _differences(interpolated, direct, 1024.0)
     )
 
 

@@ -271,15 +271,16 @@ def test_a_long_record_is_matched_on_a_less_padded_analysis():
 
 def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
     """At 1 m/s (the FMU's lowest train_speed) the source lines are taken in blocks, the filter
-    comes from its spline in log f and the match analyses a less padded record. The direct
-    route of a fast train (one block, the filter on every line, 8 times padded) gives the same
+    comes from its spline in log f, the match analyses a less padded record and the axle
+    sequence is summed from blocks of lines. The direct route of a fast train (one block, the
+    filter on every line, 8 times padded, one exponential per line and axle) gives the same
     passage: band levels within 0.1 dB, the signal within 1 % rms (measured 3e-6 rms and
     0.006 dB). A short case, so that both routes are cheap: the standard scenario at 10 m, one
     car, a track section of 32 m (a window of 152 s, 9 247 source lines)."""
     import dataclasses
 
     from railvib.base.memo import forget_results
-    from railvib.engine import matching, source_lines
+    from railvib.engine import matching, signal, source_lines
     from railvib.physics.pulses import ExcitationPoints, LogFrequencyFilter
 
     scenario = railvib.load_scenario("standard")
@@ -297,11 +298,14 @@ def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
     nodes = LogFrequencyFilter.node_count(step, lines * step)
     assert lines > source_lines.FILTER_LINES_PER_NODE * nodes  # ... the filter's spline, ...
     padding = matching.analysis_padding(blocked.duration, BandGrid())
-    assert padding < matching.ANALYSIS_PADDING  # ... and a less padded analysis
+    assert padding < matching.ANALYSIS_PADDING  # ... a less padded analysis ...
+    n_fft = round(blocked.sampling_rate / blocked.settings["fine_line_spacing"])
+    assert n_fft // 2 + 1 >= signal.SEQUENCE_BLOCKED_LINES  # ... and the blocked axle sequence
     forget_results()
     monkeypatch.setattr(source_lines, "SOURCE_BLOCK", 10**9)
     monkeypatch.setattr(source_lines, "FILTER_LINES_PER_NODE", np.inf)
     monkeypatch.setattr(matching, "ANALYSIS_LINES_PER_BAND", 10**9)
+    monkeypatch.setattr(signal, "SEQUENCE_BLOCKED_LINES", 10**9)
     direct = passage_signal(**arguments)
     forget_results()
     assert not np.array_equal(blocked.velocity, direct.velocity)
@@ -313,3 +317,16 @@ def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
         live = bands_old > 0.0
         decibels = 20.0 * np.log10(bands_new[live] / bands_old[live])
         assert np.max(np.abs(decibels)) < 0.1, part
+
+
+def test_a_long_records_axle_sequence_from_blocks_is_the_direct_sum():
+    from railvib.engine import signal
+
+    f = np.fft.rfftfreq(456_680, 1.0 / 1024.0)  # the fine grid of a 1 m/s passage
+    arrivals = railvib.load_scenario("standard").vehicle.axle_offsets / 1.0
+    assert f.size >= signal.SEQUENCE_BLOCKED_LINES
+    blocked = signal._axle_sequence(f, arrivals)
+    direct = np.zeros(f.size, dtype=complex)
+    for arrival in arrivals:
+        direct += np.exp(-2j * np.pi * f * arrival)
+    assert np.max(np.abs(blocked - direct)) < 1e-9 * arrivals.size

@@ -456,15 +456,42 @@ def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
     fs = w.fs
     n_fft = fft.next_fast_len(w.n_window)
     f_fine = np.fft.rfftfreq(n_fft, 1.0 / fs)
-    sequence = np.zeros(f_fine.size, dtype=complex)
-    for arrival in w.arrivals:  # axle by axle: no (lines x axles) temporary
-        sequence += np.exp(-2j * np.pi * f_fine * arrival)
+    sequence = _axle_sequence(f_fine, w.arrivals)
     parts = np.stack([v_static_1, v_dynamic_1])
     spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
     fade = _fade(w.n_window, int(round(w.margin * fs)))
     spectra[1], gains = match_bands(spectra[1], f_fine, grid, target, fade, fs)
     trains = np.fft.irfft(spectra, n=n_fft, axis=-1)[:, : w.n_window] * fade
     return trains[0], trains[1], gains, n_fft
+
+
+#: A fine grid of at least this many lines takes the axle-sequence spectrum from blocks of
+#: ``SEQUENCE_BLOCK`` lines (:func:`_axle_sequence`; a record of 128 s and more at 1024 Hz).
+SEQUENCE_BLOCKED_LINES = 2**16
+SEQUENCE_BLOCK = 512
+
+
+def _axle_sequence(f: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
+    """X(f) = Σ_k exp(−i2πf T_k) on the equally spaced lines f = n·df (n = 0, 1, ...).
+
+    Axle by axle, one exponential per line and axle; on a long record's fine grid (at least
+    ``SEQUENCE_BLOCKED_LINES`` lines: 228 000 at 1 m/s, 40 axles) instead the phasor of each
+    block's first line times that of the line within the block, summed over the axles by one
+    matrix product: the same to rounding, within 1e-10 of the largest |X| (the number of axles)
+    at 1 m/s, whose largest phase 2πf T_k (8e5 rad) is itself rounded by 1e-10 rad.
+    """
+    if f.size < SEQUENCE_BLOCKED_LINES:
+        sequence = np.zeros(f.size, dtype=complex)
+        for arrival in arrivals:  # axle by axle: no (lines x axles) temporary
+            sequence += np.exp(-2j * np.pi * f * arrival)
+        return sequence
+    df = f[1] - f[0]
+    blocks = -(-f.size // SEQUENCE_BLOCK)
+    first = np.exp(
+        -2j * np.pi * (f[0] + df * SEQUENCE_BLOCK * np.arange(blocks))[:, None] * arrivals
+    )
+    within = np.exp(-2j * np.pi * (df * np.arange(SEQUENCE_BLOCK))[:, None] * arrivals)
+    return (first @ within.T).ravel()[: f.size]
 
 
 def _synthesise(spectrum: np.ndarray, n: int, fs: float) -> np.ndarray:
