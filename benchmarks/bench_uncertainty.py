@@ -14,12 +14,12 @@ Prints, wall-clock on this machine (no assertion):
 - with ``--low-speed`` (``--only-low-speed``: nothing else): one cold passage (site W, 30 m)
   in a fresh process with ``RAILVIB_MODELS`` set to a copy of ``models/`` without
   ``tables/``, at 160 km/h and at 1 m/s, three interleaved rounds: time and peak memory
-  (ru_maxrss), their medians and the 1 m/s run against the 160 km/h run; at 1 m/s (seeds 1
+  (ru_maxrss), their medians and the 1 m/s run against the 160 km/h run; both warm in this
+  process (the soil's and the track's tables cached: the passage's own cost); at 1 m/s (seeds 1
   and 2) the signal and its dynamic part against the direct route of a fast train (the
   source lines in one block, the filter on every line, the match 8 times padded, the axle
-  sequence line by line); and at
-  10 m/s the signal with the soil table interpolated from the soil's step against the direct
-  table (rms difference, largest band level difference).
+  sequence line by line); and at 10 m/s the signal with the soil table interpolated from the
+  soil's step against the direct table (rms difference, largest band level difference).
 """
 
 from __future__ import annotations
@@ -156,8 +156,30 @@ def low_speed() -> None:
         f"  1 m/s against 160 km/h: {slow_s / fast_s:.2f} times the time, "
         f"{slow_mb - fast_mb:+.0f} MB peak"
     )
+    _warm()
     _direct_route(1.0)
     _direct_soil_table(10.0)
+
+
+def _warm() -> None:
+    """The passage's own cost: the soil's and the track's tables cached, the signal not."""
+    from railvib.base.memo import forget_results
+
+    times = {}
+    for speed in (160 / 3.6, 1.0):
+        railvib.clear_caches()
+        railvib.passage_signal(scenario="site_w", speed=speed, distance=30.0, seed=1)
+        runs = []
+        for seed in (2, 3, 4):
+            forget_results()
+            started = time.perf_counter()
+            railvib.passage_signal(scenario="site_w", speed=speed, distance=30.0, seed=seed)
+            runs.append(time.perf_counter() - started)
+        times[speed] = sorted(runs)[1]
+    print(
+        "  warm (soil and track tables cached, median of 3 seeds): "
+        f"160 km/h {times[160 / 3.6]:.2f} s, 1 m/s {times[1.0]:.2f} s"
+    )
 
 
 def _differences(new, old, fs: float) -> str:
