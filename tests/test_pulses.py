@@ -119,6 +119,83 @@ def test_filter_table_interpolates_the_filter():
     assert np.max(np.abs(interpolated - exact)) < 2e-5
 
 
+def test_scattered_spectra_of_the_drawn_supports_are_the_realisations(monkeypatch):
+    """scattered_realisations draws rand_rj, then scattered_spectra; taken in chunks of
+    frequencies (here 20 per chunk) the numbers are those of one pass."""
+    import railvib.physics.pulses as pulses
+
+    points = ExcitationPoints(length=12.0)
+    f = np.linspace(2.0, 60.0, 50)
+    rng = np.random.default_rng(4)
+    shape = (2, points.count, f.size)
+    transfer = rng.normal(size=shape) + 1j * rng.normal(size=shape)
+    h = paper_filter(SPEED)
+    mean, _ = filter_statistics(h, f, 0.4)
+    options = dict(axle_load=1e5, speed=SPEED)
+    drawn = scattered_realisations(
+        transfer, h, mean, f, points, scatter=0.4, realisations=3, rng=np.random.default_rng(8),
+        **options,
+    )  # fmt: skip
+    rand = np.random.default_rng(8).uniform(-1.0, 1.0, size=(3, points.count))
+    table = pulses.FilterTable.build(h, f, 0.4)
+
+    def deviation(part):
+        return table.interpolate(rand, part) - mean[part, None, None]
+
+    options.update(realisations=3)
+    np.testing.assert_array_equal(
+        pulses.scattered_spectra(transfer, deviation, f, points, **options), drawn
+    )
+    monkeypatch.setattr(pulses, "_SCATTERED_CHUNK", 20 * 3 * points.count)
+    np.testing.assert_array_equal(
+        pulses.scattered_spectra(transfer, deviation, f, points, **options), drawn
+    )
+
+
+def test_filter_statistics_in_chunks_equal_one_pass(monkeypatch):
+    import railvib.physics.pulses as pulses
+
+    h = paper_filter(SPEED)
+    f = np.linspace(0.5, 250.0, 1001)
+    mean, variance = pulses._filter_statistics(h, f, 0.5)
+    monkeypatch.setattr(pulses, "_STATISTICS_CHUNK", 300)
+    chunked_mean, chunked_variance = pulses._filter_statistics(h, f, 0.5)
+    # the same numbers but for the rounding of the quadrature's matrix product
+    np.testing.assert_allclose(chunked_mean, mean, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(chunked_variance, variance, rtol=1e-13, atol=1e-16 * variance.max())
+
+
+@pytest.mark.parametrize("kind", ["paper", "track"])
+def test_the_log_frequency_filter_reproduces_the_filter_on_the_lines(kind):
+    """Splines in log f on nodes 1.01 apart: μ, σ² and the deviations of a drawn support within
+    1e-6 of their largest values of those on every line (a slow train's 28 000 lines; the
+    track's filter of the standard scenario at 1 m/s, the paper's at 160 km/h)."""
+    import railvib
+    from railvib.physics.pulses import FilterTable, LogFrequencyFilter, _filter_statistics
+    from railvib.physics.track_response import support_filter
+
+    if kind == "paper":
+        h = paper_filter(SPEED)
+    else:
+        scenario = railvib.load_scenario("standard")
+
+        def h(f, scale):
+            return support_filter(scenario.track, scenario.soil, f, 1.0, support_scale=scale)
+
+    f = np.arange(1, 28_001) * 0.01  # 0.01 to 280 Hz
+    smooth = LogFrequencyFilter.build(h, f[0], f[-1], 0.5)
+    assert smooth.nodes.size == LogFrequencyFilter.node_count(f[0], f[-1]) < f.size / 25
+    mean, variance = _filter_statistics(h, f, 0.5)
+    spline_mean, spline_variance = smooth.statistics(f)
+    assert np.max(np.abs(spline_mean - mean)) < 1e-6 * np.max(np.abs(mean))
+    assert np.max(np.abs(spline_variance - variance)) < 1e-6 * np.max(variance)
+    rand = np.random.default_rng(6).uniform(-1.0, 1.0, size=(2, 30))
+    exact = FilterTable.build(h, f, 0.5).interpolate(rand, slice(None)) - mean[:, None, None]
+    interpolated = smooth.deviation(rand)(f)
+    assert interpolated.shape == exact.shape == (f.size, 2, 30)
+    assert np.max(np.abs(interpolated - exact)) < 1e-6 * np.max(np.abs(exact))
+
+
 # ----------------------------------------------------------------------------------------------
 # The moving load's quasi-static transfer (formula of Ĥ_S / v_T): its quadrature
 # ----------------------------------------------------------------------------------------------

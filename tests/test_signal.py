@@ -239,3 +239,94 @@ def test_a_slow_trains_soil_table_is_interpolated_from_the_soils_own_step():
     assert np.array_equal(
         source_transfer(soil, x, coarse, points), point_transfer_table(soil, x, coarse, points)
     )
+
+
+def test_the_matching_gain_steps_at_the_nearest_edge_only():
+    """band_gain takes the log gain of the band below the nearest edge plus that edge's raised
+    cosine step: the sum over all edges' steps (every other edge is 0 or 1), to rounding."""
+    from railvib.engine.matching import GAIN_TRANSITION, band_gain, gain_steps
+
+    grid = BandGrid()
+    f = np.linspace(0.0, 400.0, 20_001)
+    log_gains = np.random.default_rng(3).uniform(-2.0, 2.0, grid.centres.size)
+    lower, _ = grid.edges
+    p = 10.0 * np.log10(np.maximum(f, f[1]) / lower[0])
+    edges = np.arange(1, log_gains.size)
+    z = np.clip((p[:, None] - edges[None, :] + GAIN_TRANSITION) / (2 * GAIN_TRANSITION), 0, 1)
+    every_edge = np.exp(log_gains[0] + (0.5 - 0.5 * np.cos(np.pi * z)) @ np.diff(log_gains))
+    np.testing.assert_allclose(band_gain(gain_steps(f, grid), log_gains), every_edge, rtol=1e-13)
+    one_band = BandGrid(f_min=10.0, f_max=10.0)
+    np.testing.assert_array_equal(band_gain(gain_steps(f, one_band), np.array([0.5])), np.exp(0.5))
+
+
+def test_a_long_record_is_matched_on_a_less_padded_analysis():
+    from railvib.engine.matching import ANALYSIS_PADDING, analysis_padding
+
+    grid = BandGrid()
+    assert analysis_padding(10.3, grid) == ANALYSIS_PADDING  # 160 km/h: 10 s
+    assert analysis_padding(39.0, grid) == ANALYSIS_PADDING
+    assert analysis_padding(100.0, grid) == 3
+    assert analysis_padding(446.0, grid) == 1  # 1 m/s: 446 s, 100 lines in the 1 Hz band
+
+
+def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
+    """At 1 m/s (the FMU's lowest train_speed) the source lines are taken in blocks, the filter
+    comes from its spline in log f, the match analyses a less padded record and the axle
+    sequence is summed from blocks of lines. The direct route of a fast train (one block, the
+    filter on every line, 8 times padded, one exponential per line and axle) gives the same
+    passage: band levels within 0.1 dB, the signal within 1 % rms (measured 3e-6 rms and
+    0.006 dB). A short case, so that both routes are cheap: the standard scenario at 10 m, one
+    car, a track section of 32 m (a window of 152 s, 9 247 source lines)."""
+    import dataclasses
+
+    from railvib.base.memo import forget_results
+    from railvib.engine import matching, signal, source_lines
+    from railvib.physics.pulses import ExcitationPoints, LogFrequencyFilter
+
+    scenario = railvib.load_scenario("standard")
+    arguments = dict(
+        scenario=scenario,
+        speed=1.0,
+        distance=10.0,
+        seed=1,
+        points=ExcitationPoints(length=32.0),
+        vehicle=dataclasses.replace(scenario.vehicle, cars=1),
+    )
+    blocked = passage_signal(**arguments)
+    lines, step = blocked.settings["source_lines"], blocked.settings["line_spacing"]
+    assert lines > 4 * source_lines.SOURCE_BLOCK  # the slow route: blocks, ...
+    nodes = LogFrequencyFilter.node_count(step, lines * step)
+    assert lines > source_lines.FILTER_LINES_PER_NODE * nodes  # ... the filter's spline, ...
+    padding = matching.analysis_padding(blocked.duration, BandGrid())
+    assert padding < matching.ANALYSIS_PADDING  # ... a less padded analysis ...
+    n_fft = round(blocked.sampling_rate / blocked.settings["fine_line_spacing"])
+    assert n_fft // 2 + 1 >= signal.SEQUENCE_BLOCKED_LINES  # ... and the blocked axle sequence
+    forget_results()
+    monkeypatch.setattr(source_lines, "SOURCE_BLOCK", 10**9)
+    monkeypatch.setattr(source_lines, "FILTER_LINES_PER_NODE", np.inf)
+    monkeypatch.setattr(matching, "ANALYSIS_LINES_PER_BAND", 10**9)
+    monkeypatch.setattr(signal, "SEQUENCE_BLOCKED_LINES", 10**9)
+    direct = passage_signal(**arguments)
+    forget_results()
+    assert not np.array_equal(blocked.velocity, direct.velocity)
+    for part in ("velocity", "static", "dynamic"):
+        new, old = np.asarray(getattr(blocked, part)), np.asarray(getattr(direct, part))
+        assert np.sqrt(np.mean((new - old) ** 2) / np.mean(old**2)) < 0.01, part
+        bands_new = band_values_from_signal(new, blocked.sampling_rate)
+        bands_old = band_values_from_signal(old, direct.sampling_rate)
+        live = bands_old > 0.0
+        decibels = 20.0 * np.log10(bands_new[live] / bands_old[live])
+        assert np.max(np.abs(decibels)) < 0.1, part
+
+
+def test_a_long_records_axle_sequence_from_blocks_is_the_direct_sum():
+    from railvib.engine import signal
+
+    f = np.fft.rfftfreq(456_680, 1.0 / 1024.0)  # the fine grid of a 1 m/s passage
+    arrivals = railvib.load_scenario("standard").vehicle.axle_offsets / 1.0
+    assert f.size >= signal.SEQUENCE_BLOCKED_LINES
+    blocked = signal._axle_sequence(f, arrivals)
+    direct = np.zeros(f.size, dtype=complex)
+    for arrival in arrivals:
+        direct += np.exp(-2j * np.pi * f * arrival)
+    assert np.max(np.abs(blocked - direct)) < 1e-9 * arrivals.size

@@ -21,7 +21,9 @@ The signal is built for one axle and then for the train:
    (below; the point transfer functions H_S(x, y_j, f) are the costly part, one wavenumber
    integral per frequency: on the lines themselves for fast trains, on the soil's own step
    1/(16 tau_max) and spline-interpolated for slow trains, whose long windows have fine
-   lines, :func:`source_transfer`).
+   lines, :func:`source_transfer`; their lines are taken in blocks and the filter H_F comes
+   from a spline in log f, :mod:`.source_lines`, so that neither time nor memory grows much
+   with the window).
 2. **Dynamic loads** of one axle: a random-phase realisation of their spectrum. The energy
    density that :func:`railvib.predict` integrates against |X|² — per irregularity type, the
    band amplitude s_b² times |H H_T|² G on the band grid, linear between its nodes (the
@@ -42,9 +44,10 @@ The signal is built for one axle and then for the train:
    neighbours, and a band of the train spectrum holds only a few strong lines of |X|²: one
    realisation's band energies scatter around predict's (by a factor 0.1–3). As in
    spectrum-compatible ground-motion synthesis, the train's dynamic spectrum is multiplied by a
-   gain that is constant inside each band (smooth steps at the edges, :func:`_band_gain`),
+   gain that is constant inside each band (smooth steps at the edges, :mod:`.matching`),
    iterated until the band analysis of the faded signal gives predict's dynamic band energies
-   (the gains are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). A band more
+   (zero-padded 8 times for a record shorter than about 40 s, less for a longer one; the gains
+   are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). A band more
    than some 20 dB below a neighbour's strong train line can stay above its target: the
    analysis of a record a few seconds long leaks that line into it (seen at 100 m/s on the
    site-W soil, 2.5 Hz band; at 160 km/h every band from 1.6 Hz on is matched to 1 %). The
@@ -95,13 +98,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import fft
-from scipy.interpolate import CubicSpline
 
 from ..base.memo import cached
-from ..physics.bands import BandGrid, _band_energies
+from ..physics.bands import BandGrid
 from ..physics.irregularity import IrregularitySpectra
-from ..physics.pulses import ExcitationPoints, _filter_statistics, scattered_realisations
-from ..physics.soil import point_transfer_table
+from ..physics.pulses import ExcitationPoints
 from ..physics.track import Track
 from ..physics.vehicle import Vehicle
 from .case import (
@@ -113,7 +114,15 @@ from .case import (
     slowest_shear_wave_velocity,
     with_sampling,
 )
-from .sources import dynamic_sources, filter_function, grid_transfer, quasi_static
+from .matching import match_bands
+from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
+    Arrivals,
+    line_statistics,
+    soil_line_step,
+    source_lines,
+    source_transfer,
+)
+from .sources import dynamic_sources, grid_transfer, quasi_static
 
 __all__ = ["PassageSignal", "passage_signal", "passage_signal_case"]
 
@@ -126,20 +135,8 @@ MARGIN_DISTANCE = 50.0
 TRAVEL_SPEED_FRACTION = 0.9
 #: Shear-wave velocity assumed when the soil does not say (m/s): a soft soil, a long window.
 FALLBACK_SHEAR_WAVE_VELOCITY = 100.0
-#: Sub-samples per grid line when the dynamic loads' density is averaged over the line's cell.
-CELL_SAMPLES = 16
 #: The modulation of a band's dynamic loads is smoothed to a bandwidth of (band width) / this.
 ENVELOPE_RESOLUTION = 8.0
-#: Largest correction of a band's amplitude by the match: a factor 10 up or down.
-MAX_LOG_GAIN = float(np.log(10.0))
-#: Half-width of the smooth step of the matching gain at a band edge, in bands.
-GAIN_TRANSITION = 0.1
-#: Zero-padding factor of the band analysis that the dynamic loads are matched on, and the
-#: fixed-point iterations of the match.
-ANALYSIS_PADDING = 8
-#: The match analyses the signal at a rate of at least this times twice the top band edge.
-DECIMATION_HEADROOM = 1.1
-MATCH_ITERATIONS = 12
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -364,14 +361,13 @@ def _passage(signal: SignalCase) -> PassageSignal:
     case = signal.case
     w = _windows(signal)
     rng = np.random.default_rng(case.seed)
-    v_static_1, transfer, f_source = _single_axle_static(case, w, rng)
+    # the dynamic loads' tables on the band grid first: no array of the lines exists meanwhile
     dynamic = dynamic_sources(case, grid_transfer(case))
     target = dynamic.band_energy(case.grid, case.vehicle, case.speed)[0]
+    v_static_1, f_source, arrivals = _single_axle_static(case, w, dynamic, rng)
     v_dynamic_1 = np.zeros(w.n_axle)
     v_dynamic_1[w.offset : w.offset + w.n_source] = _single_axle_dynamic(
-        dynamic.amplitudes,
-        dynamic.responses[:, 0],
-        transfer[0],
+        arrivals,
         case.points,
         f_source,
         case.speed,
@@ -437,76 +433,21 @@ def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) 
     }
 
 
-def _single_axle_static(case: Case, w: _Windows, rng: np.random.Generator):
+def _single_axle_static(case: Case, w: _Windows, dynamic, rng: np.random.Generator):
     """One axle's static loads over the single-axle window: the quasi-static part on its lines,
     the scattered pulses of one random support on the shorter source window inside it (they
-    need H_S on every line). Returns the samples, H_S on the source lines and those lines."""
+    need H_S on every line: :func:`.source_lines.source_lines`, which also collects the dynamic
+    loads' arrivals). Returns the samples, the source lines and the arrivals."""
     fs, x = w.fs, case.distances
     f_axle = _lines(w.n_axle, fs, w.f_top)
-    h_f = filter_function(case)
-    spectrum = quasi_static(case, x, f_axle, h_f)[0][0]
+    spectrum = quasi_static(case, x, f_axle, statistics=line_statistics(case, f_axle))[0][0]
     v_static_1 = _synthesise(spectrum * np.exp(2j * np.pi * f_axle * w.start), w.n_axle, fs)
     f_source = _lines(w.n_source, fs, w.f_top)
-    transfer = source_transfer(case.soil, x, f_source, case.points)
-    q = case.stiffness_scatter
-    if q > 0.0:
-        mean, _ = _filter_statistics(h_f, f_source, q)
-        scattered = scattered_realisations(
-            transfer,
-            h_f,
-            mean,
-            f_source,
-            case.points,
-            scatter=q,
-            realisations=1,
-            rng=rng,
-            axle_load=case.vehicle.axle_load,
-            speed=case.speed,
-        )[0, 0]
+    scattered, arrivals = source_lines(case, f_source, dynamic, rng)
+    if scattered is not None:
         shifted = scattered * np.exp(2j * np.pi * f_source * w.source_start)
         v_static_1[w.offset : w.offset + w.n_source] += _synthesise(shifted, w.n_source, fs)
-    return v_static_1, transfer, f_source
-
-
-#: Nodes per period 1/tau of the soil's grid for the point transfer functions: H_S(r, f) varies
-#: in f like exp(-i 2 pi f tau), tau = r / c the travel time of its slowest waves.
-SOIL_NODES_PER_PERIOD = 16
-#: The slowest waves' speed as a fraction of the slowest shear-wave velocity (below the
-#: Rayleigh wave's 0.93 of a soil with Poisson's ratio 1/3).
-SLOWEST_WAVE_FRACTION = 0.85
-
-
-def soil_line_step(soil: object, x: np.ndarray, points: ExcitationPoints) -> float:
-    """The frequency step, Hz, on which H_S at the excitation points is computed and then
-    interpolated: 1 / (16 tau_max), tau_max = r_max / (0.85 v_S,min) the longest travel time
-    from a point (r_max = sqrt(x_max^2 + y_max^2)); inf for a soil without velocities (then
-    the table is computed on the lines themselves)."""
-    slowest = slowest_shear_wave_velocity(soil)
-    if slowest is None:
-        return np.inf
-    r_max = float(np.hypot(np.max(x), np.max(np.abs(points.positions))))
-    return SLOWEST_WAVE_FRACTION * slowest / (SOIL_NODES_PER_PERIOD * r_max)
-
-
-def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
-    """H_S(sqrt(x^2 + y_j^2), f) on the source lines ``f`` (equally spaced), (n_x, n_j, n_f).
-
-    Where the lines are at least as coarse as :func:`soil_line_step`, the table is computed on
-    them (fast trains); on finer lines (slow trains, whose windows are long) it is computed on
-    the soil's step and interpolated by a cubic spline in f (real and imaginary parts), so that
-    the soil's work does not grow with the signal's length. Accuracy against the direct table
-    (site W, 30 m, seed 1): at 10 m/s the signal differs by 6e-6 rms and its band levels by at
-    most 0.003 dB, at 1 m/s by 1.2e-6 rms and 1e-6 dB (``benchmarks/bench_uncertainty.py
-    --low-speed`` prints the 10 m/s figures); the spline's own error is 4e-4 of the table's
-    largest value on a half-space (tests/test_signal.py).
-    """
-    step = soil_line_step(soil, x, points)
-    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
-        return point_transfer_table(soil, x, f, points)
-    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
-    nodes = np.linspace(f[0], f[-1], count)
-    spline = CubicSpline(nodes, point_transfer_table(soil, x, nodes, points), axis=-1)
-    return spline(f)
+    return v_static_1, f_source, arrivals
 
 
 def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
@@ -515,15 +456,42 @@ def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
     fs = w.fs
     n_fft = fft.next_fast_len(w.n_window)
     f_fine = np.fft.rfftfreq(n_fft, 1.0 / fs)
-    sequence = np.zeros(f_fine.size, dtype=complex)
-    for arrival in w.arrivals:  # axle by axle: no (lines x axles) temporary
-        sequence += np.exp(-2j * np.pi * f_fine * arrival)
+    sequence = _axle_sequence(f_fine, w.arrivals)
     parts = np.stack([v_static_1, v_dynamic_1])
     spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
     fade = _fade(w.n_window, int(round(w.margin * fs)))
-    spectra[1], gains = _match_bands(spectra[1], f_fine, grid, target, fade, fs)
+    spectra[1], gains = match_bands(spectra[1], f_fine, grid, target, fade, fs)
     trains = np.fft.irfft(spectra, n=n_fft, axis=-1)[:, : w.n_window] * fade
     return trains[0], trains[1], gains, n_fft
+
+
+#: A fine grid of at least this many lines takes the axle-sequence spectrum from blocks of
+#: ``SEQUENCE_BLOCK`` lines (:func:`_axle_sequence`; a record of 128 s and more at 1024 Hz).
+SEQUENCE_BLOCKED_LINES = 2**16
+SEQUENCE_BLOCK = 512
+
+
+def _axle_sequence(f: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
+    """X(f) = Σ_k exp(−i2πf T_k) on the equally spaced lines f = n·df (n = 0, 1, ...).
+
+    Axle by axle, one exponential per line and axle; on a long record's fine grid (at least
+    ``SEQUENCE_BLOCKED_LINES`` lines: 228 000 at 1 m/s, 40 axles) instead the phasor of each
+    block's first line times that of the line within the block, summed over the axles by one
+    matrix product: the same to rounding, within 1e-10 of the largest |X| (the number of axles)
+    at 1 m/s, whose largest phase 2πf T_k (8e5 rad) is itself rounded by 1e-10 rad.
+    """
+    if f.size < SEQUENCE_BLOCKED_LINES:
+        sequence = np.zeros(f.size, dtype=complex)
+        for arrival in arrivals:  # axle by axle: no (lines x axles) temporary
+            sequence += np.exp(-2j * np.pi * f * arrival)
+        return sequence
+    df = f[1] - f[0]
+    blocks = -(-f.size // SEQUENCE_BLOCK)
+    first = np.exp(
+        -2j * np.pi * (f[0] + df * SEQUENCE_BLOCK * np.arange(blocks))[:, None] * arrivals
+    )
+    within = np.exp(-2j * np.pi * (df * np.arange(SEQUENCE_BLOCK))[:, None] * arrivals)
+    return (first @ within.T).ravel()[: f.size]
 
 
 def _synthesise(spectrum: np.ndarray, n: int, fs: float) -> np.ndarray:
@@ -580,100 +548,29 @@ def dynamic_density(
     return dynamic.amplitudes, dynamic.responses[:, 0]
 
 
-def _band_gain(f: np.ndarray, grid: BandGrid, log_gains: np.ndarray) -> np.ndarray:
-    """A gain that is ``exp(log_gains[b])`` inside band b, with smooth steps at the edges.
-
-    In the band coordinate p = 10·log10(f / f_lo,0) (band b is p in [b, b + 1)), the log gain
-    steps from band to band by a raised cosine over |p − edge| < ``GAIN_TRANSITION``: a gain that
-    jumps at the edges would spread the signal in time like 1/t. Beyond the first and last band
-    the gain of that band holds.
-    """
-    lower, _ = grid.edges
-    p = 10.0 * np.log10(np.maximum(f, f[f > 0][0]) / lower[0])
-    edges = np.arange(1, log_gains.size)
-    z = np.clip((p[:, None] - edges[None, :] + GAIN_TRANSITION) / (2 * GAIN_TRANSITION), 0, 1)
-    steps = 0.5 - 0.5 * np.cos(np.pi * z)  # 0 below an edge, 1 above it
-    return np.exp(log_gains[0] + steps @ np.diff(log_gains))
-
-
-def _match_bands(spectrum, f, grid, target, fade, fs):
-    """Filter ``spectrum`` (rfft lines at ``f``) so that its band energies become ``target``.
-
-    The band energies are those the analysis sees: E_b = 2 ∫_band |V|² df of the continuous
-    spectrum of the faded signal (its first ``fade.size`` samples times ``fade``), on an
-    ``ANALYSIS_PADDING``-times zero-padded grid (:func:`railvib.physics.bands.band_energies`). The
-    gain is constant inside each band with smooth steps at the edges (:func:`_band_gain`); its
-    values are found by fixed-point iteration (a line near an edge also feeds the neighbouring
-    band). Returns the filtered spectrum and the gain per band.
-    """
-    n_window = fade.size
-    n_fft = 2 * (f.size - 1)
-    # the analysis at a lower rate f_s/k (every k-th sample): the spectrum ends at the top band
-    # edge (plus the fade's fraction of a hertz), so nothing aliases, and the padded FFT is small
-    _, upper = grid.edges
-    k = max(1, int(fs // (2.0 * DECIMATION_HEADROOM * upper[-1])))
-    n_pad = ANALYSIS_PADDING * len(range(0, n_window, k))
-    f_pad = np.fft.rfftfreq(n_pad, k / fs)
-    log_gains = np.zeros(grid.centres.size)
-    for _ in range(MATCH_ITERATIONS):
-        gain = _band_gain(f, grid, log_gains)
-        signal = np.fft.irfft(spectrum * gain, n=n_fft)[:n_window] * fade
-        padded = np.fft.rfft(signal[::k], n=n_pad) * (k / fs)
-        energy = _band_energies(f_pad, np.abs(padded) ** 2, grid._numbers)
-        if not np.all(energy > 0.0):
-            raise ValueError("the dynamic loads leave no energy in a band: cannot match it")
-        log_gains = log_gains + 0.5 * np.log(target / energy)
-        # a band far below its neighbours may hold more of their leakage (the finite record's
-        # spectral window) than its target: the gain stops at 1/10 rather than erase the band
-        log_gains = np.clip(log_gains, -MAX_LOG_GAIN, MAX_LOG_GAIN)
-    return spectrum * _band_gain(f, grid, log_gains), np.exp(log_gains)
-
-
-def _single_axle_dynamic(
-    amplitudes, responses, transfer, points, f, speed, grid, rng, n, fs, start
-):
+def _single_axle_dynamic(arrivals: Arrivals, points, f, speed, grid, rng, n, fs, start):
     """One axle's dynamic-load velocity over its source window (n samples from ``start``).
 
-    ``transfer`` is H_S(x, y_j, f) of the excitation points on the window's lines ``f``.
+    ``arrivals`` holds the density of the window's lines ``f`` and its bands' arrivals.
     """
-    lower, upper = grid.edges
-    nodes = grid.frequencies
-    band = np.searchsorted(upper, f, side="right")  # band index of each line (n_bands: above)
-    band = np.minimum(band, lower.size - 1)
-    # the mean of predict's piecewise density over each line's cell [f_n - df/2, f_n + df/2]
-    # (a band narrower than the line spacing keeps its energy)
-    df = f[1] - f[0] if f.size > 1 else f[0]
-    offsets = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES - 0.5
-    sub = f[:, None] + df * offsets[None, :]
-    sub_band = np.searchsorted(upper, sub, side="right")
-    sub_inside = (sub >= lower[0]) & (sub_band < lower.size)
-    sub_band = np.minimum(sub_band, lower.size - 1)
-    density = np.zeros(sub.shape)
-    for amplitude, response in zip(amplitudes, responses, strict=True):
-        density += amplitude[sub_band] ** 2 * np.interp(sub, nodes, response)
-    density = np.where(sub_inside, 0.5 * density / grid.widths[sub_band], 0.0).mean(axis=1)
+    density, band = arrivals.density, arrivals.band
     phases = np.exp(2j * np.pi * rng.uniform(0.0, 1.0, size=f.size))
     lines = np.sqrt(density) * phases * np.exp(2j * np.pi * f * start)
 
     # envelope of each band: when the energy arrives (predict's G, term by term)
-    weights = points.window[:, None] ** 2 * np.abs(transfer) ** 2
-    step = np.angle(transfer[:, 1:] * np.conj(transfer[:, :-1]))
-    delay = -step / (2.0 * np.pi * np.diff(f))[None, :]
-    delay = np.concatenate([delay, delay[:, -1:]], axis=1)
     t = start + np.arange(n) / fs
-    arrivals = points.positions / speed
+    passing = points.positions / speed
     nu = np.fft.rfftfreq(n, 1.0 / fs)
     signal = np.zeros(n)
     inside = density > 0.0
     for b in np.unique(band[inside]):
         members = inside & (band == b)
-        w = weights[:, members]
-        energy = w.sum(axis=1)
+        energy = arrivals.energy[b]
         if not np.any(energy > 0.0):
             continue
-        group = np.sum(w * delay[:, members], axis=1) / np.where(energy > 0.0, energy, 1.0)
-        order = np.argsort(arrivals + group)
-        envelope = np.interp(t, (arrivals + group)[order], energy[order], left=0.0, right=0.0)
+        group = arrivals.moment[b] / np.where(energy > 0.0, energy, 1.0)
+        order = np.argsort(passing + group)
+        envelope = np.interp(t, (passing + group)[order], energy[order], left=0.0, right=0.0)
         # the modulation, smoothed to a bandwidth well inside the band (Gaussian, sigma =
         # width / ENVELOPE_RESOLUTION): a modulation as sharp as the sleeper passage would carry
         # the strong high bands' energy into the weak low ones

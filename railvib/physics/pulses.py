@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import special
+from scipy.interpolate import CubicSpline
 
 from ..base.memo import memoize
 from ..base.validate import ArgumentError, as_real_array, check_int, check_positive, check_range
@@ -161,10 +162,31 @@ def _filter_statistics(
     if q == 0.0:
         return filter_function(f, np.ones(1)), np.zeros(np.shape(f))
     r, w = np.polynomial.legendre.leggauss(nodes)
-    values = filter_function(f[None, :], 1.0 + q * r[:, None])
-    mean = (0.5 * w) @ values
-    second = (0.5 * w) @ np.abs(values) ** 2
+    if f.size <= _STATISTICS_CHUNK:
+        return _statistics_at(filter_function, f, 1.0 + q * r, 0.5 * w)
+    # a long window's many lines: in chunks, no (nodes x lines) temporary of all lines
+    mean = np.empty(f.shape, dtype=complex)
+    variance = np.empty(f.shape)
+    for start in range(0, f.size, _STATISTICS_CHUNK):
+        part = slice(start, start + _STATISTICS_CHUNK)
+        mean[part], variance[part] = _statistics_at(filter_function, f[part], 1.0 + q * r, 0.5 * w)
+    return mean, variance
+
+
+def _statistics_at(filter_function, f, scales, weights):
+    """Mean and variance of H_F(f; scale) over the quadrature's ``scales`` and ``weights``."""
+    values = filter_function(f[None, :], scales[:, None])
+    mean = weights @ values
+    second = weights @ np.abs(values) ** 2
     return mean, np.maximum(second - np.abs(mean) ** 2, 0.0)
+
+
+#: Frequencies per chunk of :func:`filter_statistics` (a long window's lines).
+_STATISTICS_CHUNK = 8192
+#: Elements (frequencies x realisations x points) per chunk of :func:`scattered_spectra`.
+_SCATTERED_CHUNK = 2_000_000
+#: Ratio of neighbouring nodes of :class:`LogFrequencyFilter`.
+LOG_FILTER_RATIO = 1.01
 
 
 def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np.ndarray:
@@ -318,6 +340,73 @@ class FilterTable:
         return values[:, index] * (1.0 - weight) + values[:, index + 1] * weight
 
 
+@dataclass(frozen=True)
+class LogFrequencyFilter:
+    """H_F's mean, variance and deviations on geometric nodes in f, cubic splines in log f.
+
+    Both axle-pulse filters are static: H_F depends on f only through ξ = ω / v_T (the track's
+    H_sT) or f / f_0 (the paper's), smoothly and without resonances, so that in log f it has the
+    same shape at every speed. A slow train's long window has many lines (56 000 at 1 m/s); its
+    mean μ, variance σ² and the deviations H_F(f; 1 + q rand_j) − μ of a drawn support are
+    computed on the nodes (about 1 000 from 0.005 to 282 Hz, 1.01 apart) and interpolated by
+    cubic splines in log f (real and imaginary parts), instead of H_F at every line for every
+    quadrature node and table node. Accuracy against the same quantities on the lines (the
+    track filter of site W at 1, 10 and 44 m/s, scales 0.5–1.5): H_F itself within 1e-7 of
+    its value and 2e-9 of its largest value; tests/test_pulses.py checks μ, σ² and the
+    deviations to 1e-6 of their largest values for the paper's and the track's filter.
+
+    Attributes
+    ----------
+    nodes : ndarray
+        Geometric nodes, Hz.
+    mean, variance : ndarray
+        μ and σ² at the nodes (:func:`filter_statistics`).
+    table : FilterTable or None
+        H_F at the nodes over rand (None without scatter).
+    """
+
+    nodes: np.ndarray
+    mean: np.ndarray
+    variance: np.ndarray
+    table: FilterTable | None
+
+    @classmethod
+    def build(
+        cls,
+        filter_function: FilterFunction,
+        f_low: float,
+        f_high: float,
+        scatter: float,
+        *,
+        ratio: float = LOG_FILTER_RATIO,
+    ) -> LogFrequencyFilter:
+        """Nodes from ``f_low`` to ``f_high`` (Hz, 0 < f_low < f_high) about ``ratio`` (> 1)
+        apart, for the scatter q in [0, 1) (checked by the caller)."""
+        nodes = np.geomspace(f_low, f_high, cls.node_count(f_low, f_high, ratio))
+        mean, variance = _filter_statistics(filter_function, nodes, scatter)
+        table = FilterTable.build(filter_function, nodes, scatter) if scatter > 0.0 else None
+        return cls(nodes=nodes, mean=mean, variance=variance, table=table)
+
+    @staticmethod
+    def node_count(f_low: float, f_high: float, ratio: float = LOG_FILTER_RATIO) -> int:
+        """The nodes from ``f_low`` to ``f_high`` at most ``ratio`` apart (at least 4)."""
+        return max(4, int(np.ceil(np.log(f_high / f_low) / np.log(ratio))) + 1)
+
+    def _spline(self, values: np.ndarray) -> CubicSpline:
+        return CubicSpline(np.log(self.nodes), values, axis=0)
+
+    def statistics(self, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """μ and σ² (>= 0) at the frequencies ``f`` (Hz, inside the nodes' range)."""
+        log_f = np.log(f)
+        return self._spline(self.mean)(log_f), np.maximum(self._spline(self.variance)(log_f), 0.0)
+
+    def deviation(self, rand: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+        """H_F(f; 1 + q rand) − μ(f) of the supports ``rand`` (values in [−1, 1]) as a function
+        of frequencies f (Hz, inside the nodes' range): shape (n_f, *rand.shape)."""
+        spline = self._spline(self.table.interpolate(rand, slice(None)) - self.mean[:, None, None])
+        return lambda f: spline(np.log(f))
+
+
 def scattered_realisations(
     transfer: np.ndarray,
     filter_function: FilterFunction,
@@ -338,21 +427,49 @@ def scattered_realisations(
     V_r(x, ω) = iω F_0 dt Σ_j h_j H_S(x, y_j, ω) e^{−iωt_j} (H_F(ω; 1 + q rand_rj) − μ(ω)):
     per frequency one matrix product (realisations × points) @ (points × distances), batched
     over frequencies. H_F at the random supports is interpolated from a :class:`FilterTable`
-    (built here unless given).
+    (built here unless given). :func:`scattered_spectra` of the drawn rand_rj.
     """
-    y = points.positions
-    rand = rng.uniform(-1.0, 1.0, size=(realisations, y.size))
+    rand = rng.uniform(-1.0, 1.0, size=(realisations, points.count))
     if table is None:
         table = FilterTable.build(filter_function, f, scatter)
+
+    def deviation(part: slice) -> np.ndarray:
+        return table.interpolate(rand, part) - mean[part, None, None]
+
+    return scattered_spectra(
+        transfer, deviation, f, points, realisations=realisations, axle_load=axle_load, speed=speed
+    )
+
+
+def scattered_spectra(
+    transfer: np.ndarray,
+    deviation: Callable[[slice], np.ndarray],
+    f: np.ndarray,
+    points: ExcitationPoints,
+    *,
+    realisations: int,
+    axle_load: float,
+    speed: float,
+) -> np.ndarray:
+    """:func:`scattered_realisations` of given supports, m/s·s, (realisations, n_x, n_f).
+
+    ``deviation(part)`` is H_F(f; 1 + q rand_rj) − μ(f) of the supports at the frequencies
+    ``f[part]``, shape (n_part, realisations, points). The frequencies are taken in chunks: no
+    (frequencies × realisations × points) temporary has more than 2 million elements (32 MB),
+    however many frequencies there are.
+    """
+    y = points.positions
     omega = 2.0 * np.pi * f
-    delay = np.exp(-1j * omega[:, None] * (y[None, :] / speed))
-    # (f, points, distances)
-    coefficients = np.transpose(transfer, (2, 1, 0)) * (points.window[None, :] * delay)[:, :, None]
     result = np.empty((f.size, realisations, transfer.shape[0]), dtype=complex)
-    chunk = max(1, 2_000_000 // max(1, realisations * y.size))
+    chunk = max(1, _SCATTERED_CHUNK // max(1, realisations * y.size))
     for start in range(0, f.size, chunk):
         part = slice(start, start + chunk)
-        deviation = table.interpolate(rand, part) - mean[part, None, None]
-        result[part] = deviation @ coefficients[part]
+        delay = np.exp(-1j * omega[part, None] * (y[None, :] / speed))
+        # (f, points, distances)
+        coefficients = (
+            np.transpose(transfer[..., part], (2, 1, 0))
+            * (points.window[None, :] * delay)[:, :, None]
+        )
+        result[part] = deviation(part) @ coefficients
     dt = points.spacing / speed
     return np.transpose(1j * omega[:, None, None] * axle_load * dt * result, (1, 2, 0))
