@@ -9,6 +9,8 @@ benchmarks/bench_fit.py.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 from pathlib import Path
 
@@ -194,7 +196,8 @@ def test_same_seed_same_fit_on_one_and_two_workers():
 
 @pytest.fixture(scope="module")
 def cli_fit(tmp_path_factory):
-    """``railvib fit-soil`` on 1 dB data of the one-layer soil (half-space 2300 kg/m³)."""
+    """``railvib fit-soil`` on 1 dB data of the one-layer soil (half-space 2300 kg/m³), run once
+    here: (exit code, stdout, stderr, written paths), whichever test of the module runs first."""
     folder = tmp_path_factory.mktemp("fit")
     data = synthetic(ONE_LAYER, 1.0, seed=11)
     csv = write_csv(data, folder / "hammer.csv")
@@ -205,14 +208,16 @@ def cli_fit(tmp_path_factory):
                  "--ensemble", str(paths["models.json"]), "--plot", str(paths["fit.png"]),
                  "--no-progress", "--bounds"]  # fmt: skip
     arguments += [f"{kind}={low}:{high}" for kind, (low, high) in BOUNDS.items()]
-    return arguments, paths
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(arguments)
+    return code, out.getvalue(), err.getvalue(), paths
 
 
-def test_cli_json_has_the_issue_shape_and_recovers_the_soil(cli_fit, capsys):
-    arguments, paths = cli_fit
-    assert main(arguments) == 0
-    captured = capsys.readouterr()
-    document = json.loads(captured.out)
+def test_cli_json_has_the_issue_shape_and_recovers_the_soil(cli_fit):
+    code, out, err, paths = cli_fit
+    assert code == 0
+    document = json.loads(out)
     assert set(document) == {"soil", "misfit_dB", "misfit_dB_by_distance", "noise_dB",
                              "evaluations", "seconds", "method"}  # fmt: skip
     (layer,) = document["soil"]["layers"]
@@ -230,13 +235,13 @@ def test_cli_json_has_the_issue_shape_and_recovers_the_soil(cli_fit, capsys):
     assert halfspace["interval"][0] <= 700.0 <= halfspace["interval"][1]
     assert layer["poisson_ratio"]["interval"] == [1 / 3, 1 / 3]  # fixed
     assert document["misfit_dB"] <= ADEQUATE * document["noise_dB"]
-    assert "within their noise" in captured.err
+    assert "within their noise" in err
     for path in paths.values():
         assert path.is_file()
 
 
 def test_site_toml_round_trips_through_load_soil_and_predict(cli_fit, capsys):
-    _, paths = cli_fit
+    *_, paths = cli_fit
     soil = load_soil(paths["site.toml"])
     assert soil == load_soil(str(paths["site.toml"]))
     assert soil.halfspace.density == 2300.0
@@ -257,7 +262,7 @@ def test_site_toml_round_trips_through_load_soil_and_predict(cli_fit, capsys):
 
 def test_sweep_with_the_fitted_soil_equals_predict(cli_fit):
     pytest.importorskip("distributed")
-    _, paths = cli_fit
+    *_, paths = cli_fit
     result = railvib.sweep(scenario="standard", speed=30.0, distance=10.0, points_per_band=2,
                            stiffness_scatter=0.5, soil=paths["site.toml"], workers=1)  # fmt: skip
     prediction = railvib.predict(scenario="standard", soil=load_soil(paths["site.toml"]),
