@@ -29,6 +29,7 @@ from ._strip import (
     remainder_table,
     sharp_pole_strip,
     smooth_strip,
+    stencil_rows,
     table_nodes,
 )
 
@@ -297,13 +298,17 @@ class _SoilMethods:
             smooth = table[xi_inverse, index_flat]
         else:
             rows = np.concatenate(([0.0], nodes)) if unique_xi[0] == 0.0 else nodes
-            table = self._strip_table(model, rows, f_unique, width, settings)
+            offset = int(rows[0] == 0.0)
+            first = int(unique_xi[0] == 0.0)  # the distinct positive ξ, known already
+            # only the rows the interpolation reads (a track's wavenumbers, the same at every
+            # frequency, read about half of a fine table's rows)
+            used = offset + stencil_rows(nodes, unique_xi[first:])
+            used = np.concatenate(([0], used)) if offset else used
+            table = self._strip_table(model, rows, f_unique, width, settings, used)
             smooth = np.empty(xi_flat.shape, dtype=complex)
             zero = xi_flat == 0.0
-            offset = int(rows[0] == 0.0)
             if offset:
                 smooth[zero] = table[0, index_flat[zero]]
-            first = int(unique_xi[0] == 0.0)  # the distinct positive ξ, known already
             distinct = (unique_xi[first:], xi_inverse[~zero] - first)
             smooth[~zero] = interpolate_table(
                 table[offset:], nodes, xi_flat[~zero], index_flat[~zero], distinct
@@ -311,15 +316,23 @@ class _SoilMethods:
         sharp = self._chunked(sharp_pole_strip, model, xi_flat, index_flat, width)
         return (smooth + sharp).reshape(xi.shape)
 
-    def _strip_table(self, model, rows, f_unique, width, settings) -> np.ndarray:
-        """Remainder plus smooth closed-form parts of H_SS at ``rows`` × all frequencies."""
+    def _strip_table(self, model, rows, f_unique, width, settings, used=None) -> np.ndarray:
+        """Remainder plus smooth closed-form parts of H_SS at ``rows`` × all frequencies; with
+        ``used`` (ascending row indices) only those rows are computed, the others are 0."""
 
         def compute() -> np.ndarray:
-            remainder = remainder_table(model, rows, width, settings)
+            chosen = rows if used is None else rows[used]
+            remainder = remainder_table(model, rows, width, settings, used)
             frequency = np.arange(f_unique.size)[None, :]
-            return remainder + smooth_strip(model, rows[:, None], frequency, width)
+            values = remainder + smooth_strip(model, chosen[:, None], frequency, width)
+            if used is None:
+                return values
+            table = np.zeros((rows.size, f_unique.size), dtype=complex)
+            table[used] = values
+            return table
 
-        key = cache_key("strip_table", self, settings, width, rows, f_unique)
+        parts = (rows, f_unique) if used is None else (rows, f_unique, np.asarray(used))
+        key = cache_key("strip_table", self, settings, width, *parts)
         return transfer_cache.get_or_compute(key, compute)
 
     @staticmethod

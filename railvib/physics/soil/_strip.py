@@ -406,12 +406,16 @@ def remainder_table(
     xi_y: np.ndarray,
     width: float,
     settings: Quadrature,
+    used: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(1/π) ∫ ΔH p² dξ_x at the wavenumbers ``xi_y`` (n_t,) for all frequencies, (n_t, n_f).
+    """(1/π) ∫ ΔH p² dξ_x at the wavenumbers ``xi_y`` (n_t,) for all frequencies, (n_t, n_f);
+    with ``used`` (ascending indices into ``xi_y``) only at those rows, (len(used), n_f).
 
-    The frequency-independent matrix W(ξ_y, ξ_n) is cached (:data:`transfer_cache`).
+    The frequency-independent matrix W(ξ_y, ξ_n) of all of ``xi_y`` is cached
+    (:data:`transfer_cache`); a row's value does not depend on which rows are asked for.
     """
-    table = np.zeros((xi_y.size, model.omega.size), dtype=complex)
+    chosen = np.arange(xi_y.size) if used is None else np.asarray(used)
+    table = np.zeros((chosen.size, model.omega.size), dtype=complex)
     nodes = strip_nodes(model, xi_y, settings)
     if nodes.size < 4:
         return table
@@ -426,8 +430,22 @@ def remainder_table(
     lead = transfer_cache.get_or_compute(f"{key}-leads", lambda: row_leads(weights))
     limits = model.remainder_cutoff(settings.truncation)
     values = remainder_values(model, nodes, limits)
-    table[inside] = sparse_product(weights, values, lead)
+    wanted = inside[chosen]
+    if used is None:
+        table[wanted] = sparse_product(weights, values, lead)
+    else:
+        position = (np.cumsum(inside) - 1)[chosen[wanted]]  # rows of W
+        table[wanted] = sparse_product(weights[position], values, lead[position])
     return table
+
+
+def stencil_rows(nodes: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """The rows of a table on ``nodes`` that :func:`interpolate_table` reads at the wavenumbers
+    ``xi`` (> 0): the union of their 4-node stencils, ascending."""
+    log_nodes = np.log(nodes)
+    position = np.clip(np.searchsorted(log_nodes, np.log(xi), side="right") - 1, 0, nodes.size - 2)
+    start = np.unique(_stencil_start(position, nodes.size))
+    return np.unique((start[:, None] + np.arange(4)[None, :]).ravel())
 
 
 _PRODUCT_BLOCK = 256
