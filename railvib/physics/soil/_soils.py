@@ -26,10 +26,9 @@ from ._settings import DEFAULT_QUADRATURE, Quadrature
 from ._spectral import SpectralModel, slice_medium
 from ._strip import (
     interpolate_table,
-    remainder_table,
     sharp_pole_strip,
-    smooth_strip,
     stencil_rows,
+    strip_table,
     table_nodes,
 )
 
@@ -317,23 +316,12 @@ class _SoilMethods:
         return (smooth + sharp).reshape(xi.shape)
 
     def _strip_table(self, model, rows, f_unique, width, settings, used=None) -> np.ndarray:
-        """Remainder plus smooth closed-form parts of H_SS at ``rows`` × all frequencies; with
-        ``used`` (ascending row indices) only those rows are computed, the others are 0."""
-
-        def compute() -> np.ndarray:
-            chosen = rows if used is None else rows[used]
-            remainder = remainder_table(model, rows, width, settings, used)
-            frequency = np.arange(f_unique.size)[None, :]
-            values = remainder + smooth_strip(model, chosen[:, None], frequency, width)
-            if used is None:
-                return values
-            table = np.zeros((rows.size, f_unique.size), dtype=complex)
-            table[used] = values
-            return table
-
+        """:func:`._strip.strip_table` of the model of ``f_unique``, cached."""
         parts = (rows, f_unique) if used is None else (rows, f_unique, np.asarray(used))
         key = cache_key("strip_table", self, settings, width, *parts)
-        return transfer_cache.get_or_compute(key, compute)
+        return transfer_cache.get_or_compute(
+            key, lambda: strip_table(model, rows, width, settings, used)
+        )
 
     @staticmethod
     def _chunked(function, model, xi, index, width) -> np.ndarray:

@@ -439,6 +439,27 @@ def remainder_table(
     return table
 
 
+def strip_table(
+    model: SpectralModel,
+    rows: np.ndarray,
+    width: float,
+    settings: Quadrature,
+    used: np.ndarray | None = None,
+) -> np.ndarray:
+    """Remainder plus smooth closed-form parts of H_SS at ``rows`` × all model frequencies,
+    (n_t, n_f), m²/N; with ``used`` (ascending row indices) only those rows are computed, the
+    others are 0."""
+    chosen = rows if used is None else rows[used]
+    remainder = remainder_table(model, rows, width, settings, used)
+    frequency = np.arange(model.omega.size)[None, :]
+    values = remainder + smooth_strip(model, chosen[:, None], frequency, width)
+    if used is None:
+        return values
+    table = np.zeros((rows.size, model.omega.size), dtype=complex)
+    table[used] = values
+    return table
+
+
 def stencil_rows(nodes: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """The rows of a table on ``nodes`` that :func:`interpolate_table` reads at the wavenumbers
     ``xi`` (> 0): the union of their 4-node stencils, ascending."""
