@@ -31,6 +31,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from compare_commits import export_tree, relative_difference
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -68,25 +69,13 @@ def _run(tree: Path, output: Path) -> dict:
     return json.loads(completed.stdout.strip().splitlines()[-1])
 
 
-def _difference(new: np.ndarray, old: np.ndarray, signal: bool) -> float:
-    if signal:
-        return float(np.max(np.abs(new - old)) / np.max(np.abs(old)))
-    scale = np.abs(old)
-    return float(np.max(np.where(scale > 0, np.abs(new - old) / np.where(scale > 0, scale, 1), 0)))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", default="e82965f")
     parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        base = Path(folder) / "base"
-        base.mkdir()
-        archive = subprocess.run(
-            ["git", "-C", str(ROOT), "archive", args.base], check=True, capture_output=True
-        )
-        subprocess.run(["tar", "-x", "-C", str(base)], input=archive.stdout, check=True)
+        base = export_tree(args.base, Path(folder) / "base")
         trees = {f"base {args.base}": base, "new (work tree)": ROOT}
         times: dict[str, list[dict]] = {name: [] for name in trees}
         for _ in range(args.rounds):
@@ -102,7 +91,8 @@ def main() -> None:
         old = np.load(Path(folder) / "base.npz")
         new = np.load(Path(folder) / f"{ROOT.name}.npz")
         for key in old.files:
-            value = _difference(new[key], old[key], key.startswith("signal"))
+            # a "signal…" key is measured relative to its largest value
+            value = relative_difference(key, new[key], old[key])
             print(f"  {key:<10} largest relative difference new vs base {value:.2e}")
 
 

@@ -239,7 +239,17 @@ def _timing(base: Path, new: Path, rounds: int) -> None:
         print(f"{name:<30} median base {old:8.3f} s, new {now:8.3f} s ({now / old - 1:+.0%})")
 
 
-def _difference(label: str, new: np.ndarray, old: np.ndarray) -> float:
+def export_tree(revision: str, target: Path) -> Path:
+    """The source tree of ``revision`` (``git archive``) unpacked into the new folder ``target``."""
+    target.mkdir()
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", revision], check=True, capture_output=True
+    ).stdout
+    subprocess.run(["tar", "-x", "-C", str(target)], input=archive, check=True)
+    return target
+
+
+def relative_difference(label: str, new: np.ndarray, old: np.ndarray) -> float:
     if new.shape != old.shape:
         return float("inf")
     if label.split("/")[0].startswith("sig") and not label.endswith(("gains", "window")):
@@ -275,12 +285,7 @@ def main() -> int:
         return 0
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
-        base = folder / "base"
-        base.mkdir()
-        archive = subprocess.run(
-            ["git", "-C", str(ROOT), "archive", args.base], check=True, capture_output=True
-        ).stdout
-        subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
+        base = export_tree(args.base, folder / "base")
         _run(base, folder / "base.npz", args.quick)
         _run(args.tree, folder / "new.npz", args.quick)
         if args.timing > 0:
@@ -295,7 +300,8 @@ def main() -> int:
             worst: dict[str, float] = {}
             for name in old.files:
                 case = name.split("/")[0]
-                worst[case] = max(worst.get(case, 0.0), _difference(name, new[name], old[name]))
+                difference = relative_difference(name, new[name], old[name])
+                worst[case] = max(worst.get(case, 0.0), difference)
     for case, value in worst.items():
         print(f"{case:<28} max relative difference {value:.3e}")
     overall = max(worst.values())
