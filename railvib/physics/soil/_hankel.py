@@ -91,8 +91,9 @@ def snapped_radius(r_max: float) -> float:
 #: site W and a 3 m layer, 3–64 m, 0.3–282 Hz (tests/test_soil.py), with 4 times fewer
 #: evaluations of a layered soil's H_zz.
 POINT_SMOOTHING = Smoothing(step=0.01, points=8, low_points=24, smooth_below=False)
-#: Below this multiple of the grid's centre ξ_c (where the nodes turn from geometric to
-#: uniform) the remainder is evaluated at every node.
+#: Where the interpolation's geometric 1 % grid starts, in multiples of the grid's centre ξ_c:
+#: its nodes are placed from there. Nothing below the window is interpolated from it
+#: (``smooth_below=False``: every node there is evaluated).
 DIRECT_BELOW = 4.0
 
 

@@ -30,9 +30,10 @@ from ._media import Medium
 
 ComplianceFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
 _CHUNK_ELEMENTS = 400_000
-#: Pairs (ξ, ω) per evaluation of the kernel in :func:`_flat_remainder`: its long chains of
-#: complex operations run about 1.7 times faster when their temporaries stay in the CPU's cache
-#: (128 kB each) than on arrays of 400 000 (the results do not depend on it).
+#: Pairs (ξ, ω) per evaluation of the kernel (:func:`_flat_remainder`, and the coupled pairs of
+#: :func:`._layered.layered_compliance` for its other callers): its long chains of complex
+#: operations run about 1.7 times faster when their temporaries stay in the CPU's cache (128 kB
+#: each) than on arrays of 400 000 (the results do not depend on it).
 KERNEL_CHUNK = 8_192
 
 
@@ -335,11 +336,12 @@ def _chebyshev_low(model, xi, index, edge, smoothing) -> np.ndarray:
     ).reshape(t.shape)
     result = np.empty(xi.size, dtype=complex)
     spans, group = np.unique(span, return_inverse=True)  # per frequency
-    order = np.argsort(group[position], kind="stable")  # the pairs, group by group
-    bounds = np.searchsorted(group[position][order], np.arange(spans.size + 1))
+    pair_group = group[position]
+    by_group = np.argsort(pair_group, kind="stable")  # the pairs, group by group
+    bounds = np.searchsorted(pair_group[by_group], np.arange(spans.size + 1))
     lookup = np.empty(frequencies.size, dtype=int)
     for g, value in enumerate(spans):
-        members = order[bounds[g] : bounds[g + 1]]
+        members = by_group[bounds[g] : bounds[g + 1]]
         columns = np.flatnonzero(group == g)
         lookup[columns] = np.arange(columns.size)
         column = lookup[position[members]]

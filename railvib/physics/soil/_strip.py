@@ -463,10 +463,14 @@ def strip_table(
 def stencil_rows(nodes: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """The rows of a table on ``nodes`` that :func:`interpolate_table` reads at the wavenumbers
     ``xi`` (> 0): the union of their 4-node stencils, ascending."""
-    log_nodes = np.log(nodes)
-    position = np.clip(np.searchsorted(log_nodes, np.log(xi), side="right") - 1, 0, nodes.size - 2)
-    start = np.unique(_stencil_start(position, nodes.size))
+    start = np.unique(_log_stencil_start(np.log(nodes), np.log(xi)))
     return np.unique((start[:, None] + np.arange(4)[None, :]).ravel())
+
+
+def _log_stencil_start(log_nodes: np.ndarray, log_xi: np.ndarray) -> np.ndarray:
+    """First node of the 4-node stencil of each ln ξ on the ascending ``log_nodes``."""
+    interval = np.searchsorted(log_nodes, log_xi, side="right") - 1
+    return _stencil_start(np.clip(interval, 0, log_nodes.size - 2), log_nodes.size)
 
 
 _PRODUCT_BLOCK = 256
@@ -546,8 +550,7 @@ def interpolate_table(
     distinct, inverse = np.unique(xi, return_inverse=True) if distinct is None else distinct
     log_nodes = np.log(nodes)
     log_xi = np.log(distinct)
-    position = np.clip(np.searchsorted(log_nodes, log_xi, side="right") - 1, 0, nodes.size - 2)
-    start = _stencil_start(position, nodes.size)
+    start = _log_stencil_start(log_nodes, log_xi)
     denominators = _lagrange_denominators(log_nodes)[start]
     d = [log_xi - log_nodes[start + k] for k in range(4)]
     d01, d23 = d[0] * d[1], d[2] * d[3]
