@@ -411,18 +411,18 @@ def remainder_table(
     """(1/π) ∫ ΔH p² dξ_x at the wavenumbers ``xi_y`` (n_t,) for all frequencies, (n_t, n_f);
     with ``used`` (ascending indices into ``xi_y``) only at those rows, (len(used), n_f).
 
-    The frequency-independent matrix W(ξ_y, ξ_n) of all of ``xi_y`` is cached
-    (:data:`transfer_cache`); a row's value does not depend on which rows are asked for.
+    The frequency-independent matrix W(ξ_y, ξ_n) of the rows asked for is cached
+    (:data:`transfer_cache`); a row's weights do not depend on which other rows are asked for.
     """
     chosen = np.arange(xi_y.size) if used is None else np.asarray(used)
     table = np.zeros((chosen.size, model.omega.size), dtype=complex)
     nodes = strip_nodes(model, xi_y, settings)
     if nodes.size < 4:
         return table
-    inside = xi_y <= nodes[-1]
-    if not np.any(inside):
+    wanted = xi_y[chosen] <= nodes[-1]
+    if not np.any(wanted):
         return table
-    rows = xi_y[inside]
+    rows = xi_y[chosen[wanted]]
     key = cache_key("strip_weights", rows, nodes, width, settings.gauss_points)
     weights = transfer_cache.get_or_compute(
         key, lambda: strip_weights(rows, nodes, width, settings.gauss_points)
@@ -430,12 +430,7 @@ def remainder_table(
     lead = transfer_cache.get_or_compute(f"{key}-leads", lambda: row_leads(weights))
     limits = model.remainder_cutoff(settings.truncation)
     values = remainder_values(model, nodes, limits)
-    wanted = inside[chosen]
-    if used is None:
-        table[wanted] = sparse_product(weights, values, lead)
-    else:
-        position = (np.cumsum(inside) - 1)[chosen[wanted]]  # rows of W
-        table[wanted] = sparse_product(weights[position], values, lead[position])
+    table[wanted] = sparse_product(weights, values, lead)
     return table
 
 
