@@ -55,6 +55,9 @@ _PAIR_CHUNK = 400_000
 #: with FAR_GAUSS_POINTS points per interval.
 NEAR_INTERVALS = 24
 FAR_GAUSS_POINTS = 2
+#: Columns a row's near intervals can reach: from its first stencil start, NEAR_INTERVALS
+#: intervals of 4-node stencils.
+_NEAR_BAND = NEAR_INTERVALS + 4
 CANONICAL_BAND = (0.5, 300.0)
 
 
@@ -257,9 +260,18 @@ def _add_near_weights(result, xi_y, nodes, width, gauss, first) -> None:
             kernel = _sinc2(0.5 * width * u) * (weight * half_length)
             basis = _lagrange_basis(xi, stencil_nodes, stencil_denominators)
             contributions += basis * kernel[:, None]
-        local = ((row - block.start)[:, None] * count + stencil).ravel()
-        size = (block.stop - block.start) * count
-        result[block] += np.bincount(local, contributions.ravel(), size).reshape(-1, count)
+        # summed per row over a band of columns from the row's first stencil start (a row's
+        # stencils reach at most _NEAR_BAND columns), then added where the band is inside
+        base = _stencil_start(first[block], count)
+        band = stencil - base[row - block.start, None]
+        local = ((row - block.start)[:, None] * _NEAR_BAND + band).ravel()
+        size = (block.stop - block.start) * _NEAR_BAND
+        sums = np.bincount(local, contributions.ravel(), size).reshape(-1, _NEAR_BAND)
+        columns = base[:, None] + np.arange(_NEAR_BAND)[None, :]
+        inside = columns < count
+        result[np.broadcast_to(rows[:, None], columns.shape)[inside], columns[inside]] += sums[
+            inside
+        ]
 
 
 def _far_weights(xi_y, nodes, width, gauss, first) -> np.ndarray:
@@ -411,27 +423,43 @@ def remainder_table(
     """(1/π) ∫ ΔH p² dξ_x at the wavenumbers ``xi_y`` (n_t,) for all frequencies, (n_t, n_f);
     with ``used`` (ascending indices into ``xi_y``) only at those rows, (len(used), n_f).
 
-    The frequency-independent matrix W(ξ_y, ξ_n) of the rows asked for is cached
-    (:data:`transfer_cache`); a row's weights do not depend on which other rows are asked for.
+    The frequency-independent matrix W(ξ_y, ξ_n) of all of ``xi_y`` is cached
+    (:data:`transfer_cache`); a row's value does not depend on which rows are asked for.
     """
     chosen = np.arange(xi_y.size) if used is None else np.asarray(used)
     table = np.zeros((chosen.size, model.omega.size), dtype=complex)
     nodes = strip_nodes(model, xi_y, settings)
     if nodes.size < 4:
         return table
-    wanted = xi_y[chosen] <= nodes[-1]
+    inside = xi_y <= nodes[-1]
+    wanted = inside[chosen]
     if not np.any(wanted):
         return table
-    rows = xi_y[chosen[wanted]]
-    key = cache_key("strip_weights", rows, nodes, width, settings.gauss_points)
-    weights = transfer_cache.get_or_compute(
-        key, lambda: strip_weights(rows, nodes, width, settings.gauss_points)
-    )
-    lead = transfer_cache.get_or_compute(f"{key}-leads", lambda: row_leads(weights))
+    weights, lead = _table_weights(xi_y[inside], nodes, width, settings)
+    if used is not None:
+        # the rows of W that ``used`` reads, copied once per set of rows (a track's calls at
+        # different frequencies read the same rows)
+        position = (np.cumsum(inside) - 1)[chosen[wanted]]
+        full = weights
+        weights = transfer_cache.get_or_compute(
+            cache_key("strip_weight_rows", xi_y[inside], nodes, width, position),
+            lambda: np.ascontiguousarray(full[position]),
+        )
+        lead = lead[position]
     limits = model.remainder_cutoff(settings.truncation)
     values = remainder_values(model, nodes, limits)
     table[wanted] = sparse_product(weights, values, lead)
     return table
+
+
+def _table_weights(rows: np.ndarray, nodes: np.ndarray, width: float, settings: Quadrature):
+    """W(ξ_y, ξ_n) of :func:`strip_weights` at ``rows`` and each row's first nonzero column,
+    cached (a soil's nodes are the same for every table of its track)."""
+    key = cache_key("strip_weights", rows, nodes, width, settings.gauss_points)
+    weights = transfer_cache.get_or_compute(
+        key, lambda: strip_weights(rows, nodes, width, settings.gauss_points)
+    )
+    return weights, transfer_cache.get_or_compute(f"{key}-leads", lambda: row_leads(weights))
 
 
 def strip_table(
