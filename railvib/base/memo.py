@@ -96,11 +96,15 @@ class Cache:
         """Bytes held by the stored values."""
         return self._nbytes
 
-    def get_or_compute(self, key: Hashable, compute: Callable[[], Any]) -> Any:
+    def get_or_compute(
+        self, key: Hashable, compute: Callable[[], Any], *, copy: bool = True
+    ) -> Any:
         """The value stored under ``key``, computed (and stored) on the first request.
 
-        An array result is stored as a read-only array; any other result keeps its type, with
-        its arrays made read-only: it is shared by every caller.
+        An array result is stored as a read-only copy; any other result keeps its type, with
+        its arrays made read-only: it is shared by every caller. ``copy=False`` stores an
+        array result itself, made read-only: for an array that ``compute`` made afresh and
+        nothing else holds (a soil table of tens of MB is then not copied).
         """
         with self._lock:
             entry = self._entries.get(key)
@@ -110,7 +114,7 @@ class Cache:
                 return entry[0]
             self.misses += 1
         value = compute()  # outside the lock: a long computation blocks no other lookup
-        if isinstance(value, np.ndarray) or not _is_object(value):
+        if isinstance(value, np.ndarray) and copy or not _is_object(value):
             value = np.array(value)
         self._store(key, value)
         return value

@@ -171,7 +171,8 @@ class _SoilMethods:
             )
             return point_load_table(model, r, settings, integrands)
 
-        return transfer_cache.get_or_compute(cache_key("point_load", self, settings, r, f), compute)
+        key = cache_key("point_load", self, settings, r, f)
+        return transfer_cache.get_or_compute(key, compute, copy=False)
 
     def line_load_transfer(
         self,
@@ -278,7 +279,7 @@ class _SoilMethods:
         f_index = np.broadcast_to(f_index, shape)
         key = cache_key("strip", self, settings, width, xi, f, shape)
         cached = transfer_cache.get_or_compute(
-            key, lambda: self._strip(xi_b, f_index, f_unique, width, settings)
+            key, lambda: self._strip(xi_b, f_index, f_unique, width, settings), copy=False
         )
         return cached.copy()  # the cached array is shared and read-only
 
@@ -320,7 +321,7 @@ class _SoilMethods:
         parts = (rows, f_unique) if used is None else (rows, f_unique, np.asarray(used))
         key = cache_key("strip_table", self, settings, width, *parts)
         return transfer_cache.get_or_compute(
-            key, lambda: strip_table(model, rows, width, settings, used)
+            key, lambda: strip_table(model, rows, width, settings, used), copy=False
         )
 
     @staticmethod
@@ -681,7 +682,7 @@ class LayeredSoil(_SoilMethods):
         f_unique, f_index = _unique(f)
         key = cache_key("dispersion", self, settings, r_unique, f_unique)
         table = transfer_cache.get_or_compute(
-            key, lambda: self._dispersion_table(r_unique, f_unique, settings)
+            key, lambda: self._dispersion_table(r_unique, f_unique, settings), copy=False
         )
         return table[np.broadcast_to(r_index, shape), np.broadcast_to(f_index, shape)]
 

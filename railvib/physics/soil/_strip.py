@@ -444,6 +444,7 @@ def remainder_table(
         weights = transfer_cache.get_or_compute(
             cache_key("strip_weight_rows", xi_y[inside], nodes, width, position),
             lambda: np.ascontiguousarray(full[position]),
+            copy=False,
         )
         lead = lead[position]
     limits = model.remainder_cutoff(settings.truncation)
@@ -457,7 +458,7 @@ def _table_weights(rows: np.ndarray, nodes: np.ndarray, width: float, settings: 
     cached (a soil's nodes are the same for every table of its track)."""
     key = cache_key("strip_weights", rows, nodes, width, settings.gauss_points)
     weights = transfer_cache.get_or_compute(
-        key, lambda: strip_weights(rows, nodes, width, settings.gauss_points)
+        key, lambda: strip_weights(rows, nodes, width, settings.gauss_points), copy=False
     )
     return weights, transfer_cache.get_or_compute(f"{key}-leads", lambda: row_leads(weights))
 
