@@ -7,7 +7,8 @@ cheaper for issue 22) and runs, ``--rounds`` times and alternating (base, new, b
 a fresh process per tree that
 
 1. warms up (imports, the track, the scenario's own soil: a prediction and a passage on site W
-   with an 11 m layer), then, each on a soil not seen before (site W, other layer thicknesses),
+   with an 11 m layer), then, each on a soil not seen before (site W, another layer thickness
+   and layer shear-wave velocity, as an uncertainty sample draws them),
 2. times a cold ``predict`` at 10, 20 and 30 m (issue 22's "cold prediction on a new layered
    soil, 3 distances"),
 3. times one sample: ``predict`` at 10 and 30 m and a passage at each distance (seed 3), as
@@ -40,18 +41,21 @@ import dataclasses, json, sys, time
 import numpy as np
 import railvib
 scenario = railvib.load_scenario("site_w")
-def soil(thickness):
-    layer = dataclasses.replace(scenario.soil.layers[0], thickness=thickness)
+def soil(thickness, velocity=None):
+    layer = scenario.soil.layers[0]
+    velocity = layer.shear_wave_velocity if velocity is None else velocity
+    layer = dataclasses.replace(layer, thickness=thickness, shear_wave_velocity=velocity)
     return dataclasses.replace(scenario.soil, layers=(layer,))
 speed = 160 / 3.6
 railvib.predict(scenario=scenario, soil=soil(11.0), speed=speed, distance=[10.0, 30.0])
 railvib.passage_signal(scenario=scenario, soil=soil(11.0), speed=speed, distance=10.0, seed=3)
 started = time.perf_counter()
-three = railvib.predict(scenario=scenario, soil=soil(10.37), speed=speed,
+three = railvib.predict(scenario=scenario, soil=soil(10.37, 263.0), speed=speed,
                         distance=[10.0, 20.0, 30.0])
 predicted = time.perf_counter()
-sample = railvib.predict(scenario=scenario, soil=soil(10.5), speed=speed, distance=[10.0, 30.0])
-signals = [railvib.passage_signal(scenario=scenario, soil=soil(10.5), speed=speed, distance=x,
+new = soil(10.5, 281.0)
+sample = railvib.predict(scenario=scenario, soil=new, speed=speed, distance=[10.0, 30.0])
+signals = [railvib.passage_signal(scenario=scenario, soil=new, speed=speed, distance=x,
                                   seed=3).velocity for x in (10.0, 30.0)]
 finished = time.perf_counter()
 np.savez(sys.argv[1], total=three.total, static=three.static, dynamic=three.dynamic,
@@ -82,7 +86,8 @@ def main() -> None:
             for name, tree in trees.items():
                 times[name].append(_run(tree, Path(folder) / f"{tree.name}.npz"))
         print(
-            f"a new soil (site W, other layer thickness), {args.rounds} fresh processes per tree:"
+            f"a new soil (site W, other layer thickness and v_S), {args.rounds} fresh processes"
+            " per tree:"
         )
         for name, runs in times.items():
             three = np.median([run["predict_3"] for run in runs])
