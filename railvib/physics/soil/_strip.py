@@ -436,20 +436,11 @@ def remainder_table(
     if not np.any(wanted):
         return table
     weights, lead = _table_weights(xi_y[inside], nodes, width, settings)
-    if used is not None:
-        # the rows of W that ``used`` reads, copied once per set of rows (a track's calls at
-        # different frequencies read the same rows)
-        position = (np.cumsum(inside) - 1)[chosen[wanted]]
-        full = weights
-        weights = transfer_cache.get_or_compute(
-            cache_key("strip_weight_rows", xi_y[inside], nodes, width, position),
-            lambda: np.ascontiguousarray(full[position]),
-            copy=False,
-        )
-        lead = lead[position]
     limits = model.remainder_cutoff(settings.truncation)
     values = remainder_values(model, nodes, limits)
-    table[wanted] = sparse_product(weights, values, lead)
+    # the product at every row inside: cheaper than copying the rows ``used`` reads out of W
+    product = sparse_product(weights, values, lead)
+    table[wanted] = product[(np.cumsum(inside) - 1)[chosen[wanted]]]
     return table
 
 
