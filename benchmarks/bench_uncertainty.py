@@ -46,7 +46,7 @@ SPEC = Path(__file__).resolve().parent.parent / "examples" / "uncertainty_site_w
 
 def one_sample() -> None:
     scenario = railvib.load_scenario("site_w")
-    layer = dataclasses.replace(scenario.soil.layers[0], thickness=10.37)
+    layer = dataclasses.replace(scenario.soil.layers[0], thickness=10.37, shear_wave_velocity=263.0)
     soil = dataclasses.replace(scenario.soil, layers=(layer,))
     started = time.perf_counter()
     railvib.predict(scenario=scenario, soil=soil, speed=160 / 3.6, distance=[10.0, 30.0])

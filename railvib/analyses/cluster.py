@@ -20,6 +20,8 @@ __all__ = ["check_engine", "client", "import_distributed", "progress_reporter"]
 
 #: Dask's setting of the glibc trim threshold its nannies give their worker processes.
 _TRIM_SETTING = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
+#: Dask's statistical profiler of the worker threads (for the dashboard's profile page).
+_PROFILER_SETTING = "distributed.worker.profile.enabled"
 
 
 def check_engine(workers: object, scheduler: object) -> tuple[int | None, str | None]:
@@ -65,7 +67,9 @@ class client:
             # mmap threshold at 128 kB: every large numpy temporary is then mapped and faulted in
             # anew, and a cold prediction takes 1.7x as long (4.2 s against 2.4 s for site W).
             # railvib's workers keep glibc's adaptive default (a value the user set stays).
-            with dask.config.set({_TRIM_SETTING: None}):
+            # Dask's profiler takes the GIL every 10 ms to sample the task's stack: without
+            # it a sample takes 5 % less (site W, 1 worker, 6 samples: 21.3 s against 20.3 s).
+            with dask.config.set({_TRIM_SETTING: None, _PROFILER_SETTING: False}):
                 self._cluster = distributed.LocalCluster(
                     n_workers=count,
                     threads_per_worker=1,
