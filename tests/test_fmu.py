@@ -548,6 +548,7 @@ def test_step_size_does_not_change_the_ground_velocity(unzipdir):
 def test_passage_start_is_tunable_without_recomputing(slave):
     slave.initialise()
     expected = _signal()
+    slave.get("v_ground")  # the signal is made when first read (or taken from the cache)
     computed = _signals_computed(slave)
     for _ in range(50):
         assert slave.step(0.01) == FMI_OK
