@@ -476,6 +476,17 @@ def _ground(instance: Slave) -> tuple[float, float]:
     return instance.get("v_ground"), instance.get("a_ground")
 
 
+def _assert_ground_at(instance: Slave, signal, t: float) -> None:
+    """The FMU's v_ground and a_ground are ``signal.at(t)`` to rounding: within 1e-12 of the
+    signal's largest |v| and |a|. (This process fills railvib's cache in another order than the
+    FMU's copy of railvib: the soil's tables then agree to a few ulp of their largest value, not
+    bit for bit, e.g. 3e-16 of the largest |a| after tests/test_checks_once.py.)"""
+    v, a = signal.at(t)
+    v_fmu, a_fmu = _ground(instance)
+    assert v_fmu == pytest.approx(float(v), abs=1e-12 * np.abs(signal.velocity).max())
+    assert a_fmu == pytest.approx(float(a), abs=1e-12 * np.abs(signal.acceleration).max())
+
+
 def _signals_computed(instance: Slave) -> int:
     return sum("computed the ground-velocity signal" in text for _, _, text in instance.messages)
 
@@ -552,13 +563,12 @@ def test_passage_start_is_tunable_without_recomputing(slave):
     computed = _signals_computed(slave)
     for _ in range(50):
         assert slave.step(0.01) == FMI_OK
+    _assert_ground_at(slave, expected, 0.5 + expected.start)
     v_now = slave.get("v_ground")
-    assert v_now == pytest.approx(float(expected.at(0.5 + expected.start)[0]), abs=1e-15)
     slave.set(passage_start=0.3)  # takes effect at the next step, like every tunable parameter
     assert slave.get("v_ground") == v_now
     assert slave.step(0.01) == FMI_OK
-    v, a = expected.at(0.51 - 0.3 + expected.start)
-    assert _ground(slave) == pytest.approx((float(v), float(a)), abs=1e-15)
+    _assert_ground_at(slave, expected, 0.51 - 0.3 + expected.start)
     slave.set(passage_start=100.0)  # the passage has not begun yet
     assert slave.step(0.01) == FMI_OK and _ground(slave) == (0.0, 0.0)
     assert _signals_computed(slave) == computed
@@ -572,16 +582,15 @@ def test_passage_start_is_tunable_without_recomputing(slave):
 def test_seed_and_parameters_change_the_signal(slave):
     slave.initialise(seed=7, passage_start=-1.0)  # one second into the passage at t = 0
     seven = _signal(seed=7)
-    v, a = seven.at(1.0 + seven.start)  # t = 0 is 1 s after passage_start
-    assert _ground(slave) == pytest.approx((float(v), float(a)), abs=1e-15)
+    _assert_ground_at(slave, seven, 1.0 + seven.start)  # t = 0 is 1 s after passage_start
     default = _signal()
+    v = seven.at(1.0 + seven.start)[0]
     assert not np.isclose(float(default.at(1.0 + default.start)[0]), float(v))
     assert_outputs_equal(outputs(slave), reference(seed=7))  # bands: the expectation
     slave.set(distance=30.0)
     assert slave.step(0.01) == FMI_OK
     far = _signal(seed=7, distance=30.0)
-    v, a = far.at(1.01 + far.start)
-    assert _ground(slave) == pytest.approx((float(v), float(a)), abs=1e-15)
+    _assert_ground_at(slave, far, 1.01 + far.start)
 
 
 # ----------------------------------------------------------------------------------------------
