@@ -248,7 +248,9 @@ def tabulate_remainder(
     grid_row, grid_column = needed
     xi = np.concatenate((nodes[node_row], grid[grid_row]))
     column = np.concatenate((node_column, grid_column))
-    flat = _remainder_pairs(model, xi, index[column], weighted, smoothing)
+    # a pair's abscissa by number: node n is n, grid point g is nodes.size + g
+    codes = np.concatenate((node_row, nodes.size + grid_row))
+    flat = _remainder_pairs(model, xi, codes, index[column], weighted, smoothing)
     values[node_row, keep[node_column]] = flat[: node_row.size]
     if grid_row.size:
         coarse = np.zeros((grid.size, keep.size), dtype=complex)
@@ -282,24 +284,27 @@ def _concatenated(*parts) -> tuple[np.ndarray, np.ndarray]:
     return tuple(np.concatenate(arrays) for arrays in zip(*parts, strict=True))
 
 
-def _remainder_pairs(model, xi, index, weighted, smoothing) -> np.ndarray:
+def _remainder_pairs(model, xi, codes, index, weighted, smoothing) -> np.ndarray:
     """ΔH (ξ ΔH if ``weighted``) at the pairs (ξ[k], ω[index[k]]): evaluated, except below
     the low edge of a frequency with more than twice ``smoothing.low_points`` such pairs,
     where its Chebyshev interpolant is used (:func:`_chebyshev_low`). The low edge is
     ``smoothing.low_edge`` ω/v_P,max rounded down to 2^(k/8) rad/m, so that the frequencies
-    with the same edge share their interpolation matrix."""
+    with the same edge share their interpolation matrix. ``codes`` (integers ≥ 0) number the
+    distinct ξ: equal codes, equal ξ."""
     if not smoothing.low_points:
         return _flat_remainder(model, xi, index, weighted)
     edge = _edge_ladder(smoothing.low_edge * model.k_low)
     low = xi < edge[index]
-    frequencies, counts = np.unique(index[low], return_counts=True)
-    interpolated = frequencies[counts > 2 * smoothing.low_points]
-    low &= np.isin(index, interpolated)
+    counts = np.bincount(index[low], minlength=model.omega.size)
+    interpolated = counts > 2 * smoothing.low_points  # per model frequency
+    low &= interpolated[index]
     result = np.empty(xi.size, dtype=complex)
     result[~low] = _flat_remainder(model, xi[~low], index[~low], weighted)
-    if interpolated.size:
+    if np.any(interpolated):
         pairs = np.flatnonzero(low)
-        result[pairs] = _chebyshev_low(model, xi[pairs], index[pairs], edge, smoothing)
+        result[pairs] = _chebyshev_low(
+            model, xi[pairs], codes[pairs], index[pairs], edge, smoothing
+        )
         if weighted:
             result[pairs] *= xi[pairs]
     return result
@@ -312,7 +317,7 @@ def _edge_ladder(edge: np.ndarray) -> np.ndarray:
     return np.where(positive, 2.0**exponent, 0.0)
 
 
-def _chebyshev_low(model, xi, index, edge, smoothing) -> np.ndarray:
+def _chebyshev_low(model, xi, codes, index, edge, smoothing) -> np.ndarray:
     """ΔH at the pairs (ξ, ω[index]), every ξ below edge[index], by Chebyshev interpolation
     in t = ξ² on [0, edge²] of each frequency (``smoothing.low_points`` points of the first
     kind, barycentric formula; one matrix for all frequencies with the same edge).
@@ -328,7 +333,7 @@ def _chebyshev_low(model, xi, index, edge, smoothing) -> np.ndarray:
     angle = (2 * order + 1) * np.pi / (2 * points)
     unit = np.cos(angle)  # Chebyshev points of the first kind in (−1, 1)
     weights = np.where(order % 2 == 0, 1.0, -1.0) * np.sin(angle)
-    frequencies, position = np.unique(index, return_inverse=True)
+    frequencies, position = _distinct(index, model.omega.size)
     span = edge[frequencies] ** 2
     t = 0.5 * span[:, None] * (1.0 + unit[None, :])  # (n_frequencies, points), all > 0
     samples = _flat_remainder(
@@ -340,12 +345,15 @@ def _chebyshev_low(model, xi, index, edge, smoothing) -> np.ndarray:
     by_group = np.argsort(pair_group, kind="stable")  # the pairs, group by group
     bounds = np.searchsorted(pair_group[by_group], np.arange(spans.size + 1))
     lookup = np.empty(frequencies.size, dtype=int)
+    abscissa = np.zeros(int(np.max(codes)) + 1 if codes.size else 0)
+    abscissa[codes] = xi  # ξ by code
     for g, value in enumerate(spans):
         members = by_group[bounds[g] : bounds[g + 1]]
         columns = np.flatnonzero(group == g)
         lookup[columns] = np.arange(columns.size)
         column = lookup[position[members]]
-        nodes, node = np.unique(xi[members], return_inverse=True)
+        distinct, node = _distinct(codes[members], abscissa.size)
+        nodes = abscissa[distinct]
         difference = ((2.0 / value) * (nodes * nodes)[:, None] - 1.0) - unit
         if np.any(difference == 0.0):  # a node on a Chebyshev point takes its sample
             kernel = _exact_kernel(difference, weights)
@@ -357,6 +365,14 @@ def _chebyshev_low(model, xi, index, edge, smoothing) -> np.ndarray:
         table = (kernel @ pairs).view(complex)  # (n_nodes, n_columns)
         result[members] = table[node, column]
     return result
+
+
+def _distinct(codes: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct values of the integers ``codes`` (0 ≤ code < ``size``), ascending, and each
+    code's place among them: ``np.unique(codes, return_inverse=True)`` without a sort."""
+    present = np.zeros(size, dtype=bool)
+    present[codes] = True
+    return np.flatnonzero(present), (np.cumsum(present) - 1)[codes]
 
 
 def _exact_kernel(difference: np.ndarray, weights: np.ndarray) -> np.ndarray:
