@@ -7,9 +7,10 @@ of the source of :mod:`railvib.physics.soil` and of the numpy and scipy versions
 :func:`save_tables`
 writes those tables to an ``.npz`` file; :func:`load_tables` adds a file's tables to the cache
 if it was written by the same soil code (else nothing: a stale file is never used, the tables
-are computed again). Loaded tables are
-the very arrays a computation would give, so a result is the same, bit for bit, with or without
-them.
+are computed again). Loaded tables are the very arrays the same calls would compute, so a
+result is the same, bit for bit, with or without them. (A table's values depend by a few ulp on
+what is computed together, e.g. which frequencies share one call: a process whose cache was
+filled by other calls can differ from one that loaded the tables by that rounding.)
 
 ``build_fmu.py`` writes ``models/tables/<scenario>.npz`` for every bundled scenario (rebuilt when
 stale) and the FMU bundles them; :func:`railvib.load_scenario` loads the file of its scenario, so
