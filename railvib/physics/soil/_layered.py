@@ -33,7 +33,7 @@ import numpy as np
 
 from ._halfspace import halfspace_compliance
 from ._media import Medium, vertical_wavenumber
-from ._spectral import KERNEL_CHUNK
+from ._spectral import in_kernel_blocks
 
 _DECOUPLED = 18.0
 
@@ -222,8 +222,8 @@ def layered_compliance(
     Where the top layer's waves decay over its thickness by more than e^{−18}
     (Re ν_S h > 18, Re ν_S ≤ Re ν_P there), the deeper media change H_zz by less than
     e^{−2·18} relative: the top layer's closed-form half-space compliance is used. Both kinds of
-    pairs are evaluated in blocks of :data:`._spectral.KERNEL_CHUNK` (faster in the CPU's cache;
-    the values do not depend on it).
+    pairs are evaluated in blocks (:func:`._spectral.in_kernel_blocks`: faster in the CPU's
+    cache; the values do not depend on it).
     """
     xi, omega = np.broadcast_arrays(np.asarray(xi, dtype=float), np.asarray(omega, dtype=float))
     if not layers:
@@ -232,21 +232,13 @@ def layered_compliance(
     decay = vertical_wavenumber(xi * xi, top.shear_wavenumber_squared(omega)).real
     decoupled = decay * top.thickness > _DECOUPLED
     result = np.empty(xi.shape, dtype=complex)
-    result[decoupled] = _in_blocks(halfspace_compliance, xi[decoupled], omega[decoupled], top)
+    result[decoupled] = in_kernel_blocks(halfspace_compliance, xi[decoupled], omega[decoupled], top)
     coupled = ~decoupled
-    result[coupled] = _in_blocks(_stack_compliance, xi[coupled], omega[coupled], layers, halfspace)
+    result[coupled] = in_kernel_blocks(
+        _stack_compliance, xi[coupled], omega[coupled], layers, halfspace
+    )
     return result
 
 
 def _stack_compliance(xi, omega, layers, halfspace) -> np.ndarray:
     return layered_stiffness(xi, omega, layers, halfspace).zz_of_inverse()
-
-
-def _in_blocks(function, xi: np.ndarray, omega: np.ndarray, *media) -> np.ndarray:
-    """``function(xi, omega, *media)`` (complex, elementwise in the pairs) on the 1-D pairs
-    in blocks of :data:`._spectral.KERNEL_CHUNK`."""
-    values = np.empty(xi.shape, dtype=complex)
-    for start in range(0, xi.size, KERNEL_CHUNK):
-        part = slice(start, start + KERNEL_CHUNK)
-        values[part] = function(xi[part], omega[part], *media)
-    return values

@@ -30,11 +30,21 @@ from ._media import Medium
 
 ComplianceFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
 _CHUNK_ELEMENTS = 400_000
-#: Pairs (ξ, ω) per evaluation of the kernel (:func:`_flat_remainder`, and the coupled pairs of
-#: :func:`._layered.layered_compliance` for its other callers): its long chains of complex
-#: operations run about 1.7 times faster when their temporaries stay in the CPU's cache (128 kB
-#: each) than on arrays of 400 000 (the results do not depend on it).
+#: Pairs (ξ, ω) per evaluation of the kernel (:func:`in_kernel_blocks`: :func:`_flat_remainder`,
+#: and the pairs of :func:`._layered.layered_compliance` for its other callers): its long chains
+#: of complex operations run about 1.7 times faster when their temporaries stay in the CPU's
+#: cache (128 kB each) than on arrays of 400 000 (the results do not depend on it).
 KERNEL_CHUNK = 8_192
+
+
+def in_kernel_blocks(function, xi: np.ndarray, second: np.ndarray, *args) -> np.ndarray:
+    """``function(xi, second, *args)`` (complex, elementwise in the 1-D pairs (xi, second)),
+    evaluated in blocks of :data:`KERNEL_CHUNK` pairs."""
+    values = np.empty(xi.shape, dtype=complex)
+    for start in range(0, xi.size, KERNEL_CHUNK):
+        part = slice(start, start + KERNEL_CHUNK)
+        values[part] = function(xi[part], second[part], *args)
+    return values
 
 
 def expansion_coefficients(gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -493,8 +503,4 @@ def _log_interpolation_matrix(
 def _flat_remainder(model, xi: np.ndarray, index: np.ndarray, weighted: bool) -> np.ndarray:
     """ΔH (or ξ ΔH) at the pairs (ξ[k], ω[index[k]]), in blocks of bounded memory."""
     function = model.weighted_remainder if weighted else model.remainder
-    result = np.empty(xi.size, dtype=complex)
-    for start in range(0, xi.size, KERNEL_CHUNK):
-        part = slice(start, start + KERNEL_CHUNK)
-        result[part] = function(xi[None, part], index[part])[0]
-    return result
+    return in_kernel_blocks(lambda x, i: function(x[None, :], i)[0], xi, index)
