@@ -355,7 +355,7 @@ def _chebyshev_low(model, xi, codes, index, edge, smoothing) -> np.ndarray:
     by_group = np.argsort(pair_group, kind="stable")  # the pairs, group by group
     bounds = np.searchsorted(pair_group[by_group], np.arange(spans.size + 1))
     lookup = np.empty(frequencies.size, dtype=int)
-    abscissa = np.zeros(int(np.max(codes)) + 1 if codes.size else 0)
+    abscissa = np.zeros(int(np.max(codes)) + 1)  # every pair has a code
     abscissa[codes] = xi  # ξ by code
     for g, value in enumerate(spans):
         members = by_group[bounds[g] : bounds[g + 1]]
