@@ -20,6 +20,7 @@ for the half-space, has no pole; it is what the quadratures of :mod:`._hankel` a
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -112,33 +113,48 @@ class SpectralModel:
 
     def static_coefficient(self) -> np.ndarray:
         """a₀ = (1 − ν)/G* of the top medium per frequency, m²/N."""
-        return self._per_frequency(self.top.poisson_term / self.top.complex_modulus)
+        return self._closed_form[0]
 
     def static_radius(self) -> np.ndarray:
         """κ = ω/v_S of the top medium per frequency (0 at ω = 0), rad/m."""
-        return self._per_frequency(self.omega / self.top.shear_velocity)
+        return self._closed_form[1]
 
     def expansion_terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(c₁, c₂, κ) of the regularised asymptotic terms per frequency (κ = 1 where ω = 0)."""
-        a0 = self.static_coefficient()
-        k2 = self._per_frequency(self.top.shear_wavenumber_squared(self.omega))
-        beta1, beta2 = expansion_coefficients(self.top.gamma)
-        kappa = self.static_radius()
-        k4 = kappa**4
-        c1 = a0 * (beta1 * k2 + 0.5 * kappa**2)
-        c2 = a0 * (beta2 * k2**2 - 0.375 * k4) + 1.5 * c1 * kappa**2
-        return c1, c2, np.where(kappa > 0.0, kappa, 1.0)
+        return self._closed_form[2]
 
     def pole_terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(P = 2ξ_R A, ξ_R, β = |ξ_R|) per frequency; P = 0 where there is no pole (ω = 0)."""
+        return self._closed_form[3]
+
+    @functools.cached_property
+    def _closed_form(self) -> tuple:
+        """The per-frequency constants of the closed-form parts, computed once per model (the
+        quadratures ask for them block by block); read-only arrays."""
+        a0 = self._per_frequency(self.top.poisson_term / self.top.complex_modulus)
+        kappa = self._per_frequency(self.omega / self.top.shear_velocity)
+        k2 = self._per_frequency(self.top.shear_wavenumber_squared(self.omega))
+        beta1, beta2 = expansion_coefficients(self.top.gamma)
+        k4 = kappa**4
+        c1 = a0 * (beta1 * k2 + 0.5 * kappa**2)
+        c2 = a0 * (beta2 * k2**2 - 0.375 * k4) + 1.5 * c1 * kappa**2
+        expansion = (c1, c2, np.where(kappa > 0.0, kappa, 1.0))
         if self.pole is None:
             zero = np.zeros(self.omega.shape, dtype=complex)
-            return zero, zero + 1j, np.ones(self.omega.shape)
-        pole, residue = self.pole
-        live = self.omega > 0.0
-        strength = np.where(live, 2.0 * pole * residue, 0.0)
-        # where there is no pole, ξ_R = i keeps every formula finite (its strength is 0)
-        return strength, np.where(live, pole, 1j), np.where(live, np.abs(pole), 1.0)
+            poles = (zero, zero + 1j, np.ones(self.omega.shape))
+        else:
+            pole, residue = self.pole
+            live = self.omega > 0.0
+            # where there is no pole, ξ_R = i keeps every formula finite (its strength is 0)
+            poles = (
+                np.where(live, 2.0 * pole * residue, 0.0),
+                np.where(live, pole, 1j),
+                np.where(live, np.abs(pole), 1.0),
+            )
+        arrays = (a0, kappa, *expansion, *poles)
+        for array in arrays:
+            array.setflags(write=False)
+        return arrays[0], arrays[1], arrays[2:5], arrays[5:]
 
     def weighted_remainder(self, xi: np.ndarray, index: np.ndarray) -> np.ndarray:
         """ξ (H_zz minus its closed-form parts) at (ξ, ω[index]), m²/N; shape (n, 1) of ξ ≥ 0.
