@@ -228,15 +228,23 @@ def layered_compliance(
     xi, omega = np.broadcast_arrays(np.asarray(xi, dtype=float), np.asarray(omega, dtype=float))
     if not layers:
         return layered_stiffness(xi, omega, layers, halfspace).zz_of_inverse()
+    flat = in_kernel_blocks(_block_compliance, xi.ravel(), omega.ravel(), layers, halfspace)
+    return flat.reshape(xi.shape)
+
+
+def _block_compliance(xi, omega, layers, halfspace) -> np.ndarray:
+    """:func:`layered_compliance` of 1-D pairs (a block of them)."""
     top = layers[0]
     decay = vertical_wavenumber(xi * xi, top.shear_wavenumber_squared(omega)).real
     decoupled = decay * top.thickness > _DECOUPLED
+    if not np.any(decoupled):
+        return _stack_compliance(xi, omega, layers, halfspace)
+    if np.all(decoupled):
+        return halfspace_compliance(xi, omega, top)
     result = np.empty(xi.shape, dtype=complex)
-    result[decoupled] = in_kernel_blocks(halfspace_compliance, xi[decoupled], omega[decoupled], top)
+    result[decoupled] = halfspace_compliance(xi[decoupled], omega[decoupled], top)
     coupled = ~decoupled
-    result[coupled] = in_kernel_blocks(
-        _stack_compliance, xi[coupled], omega[coupled], layers, halfspace
-    )
+    result[coupled] = _stack_compliance(xi[coupled], omega[coupled], layers, halfspace)
     return result
 
 
