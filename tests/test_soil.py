@@ -167,6 +167,30 @@ def test_stiffness_matrix_is_symmetric_and_stable_for_thick_layers():
     )
 
 
+def test_vertical_wavenumber_is_the_principal_root_with_the_outgoing_branch():
+    """ν = sqrt(ξ² − k²) in real arithmetic: np.sqrt's principal root to a few ulp over 600
+    decades of magnitude (a² + b² overflowing above 1e154 takes hypot, without a warning);
+    Im ν = +|ν| for an undamped medium inside its wavenumber (outgoing waves)."""
+    import warnings
+
+    from railvib.physics.soil._media import vertical_wavenumber
+
+    rng = np.random.default_rng(7)
+    magnitude = 10.0 ** rng.uniform(-150.0, 300.0, 4000)
+    xi2 = magnitude * rng.uniform(0.0, 2.0, magnitude.size)
+    k2 = magnitude * (
+        rng.uniform(0.0, 2.0, magnitude.size) - 1j * rng.uniform(0, 1, magnitude.size)
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        nu = vertical_wavenumber(xi2, k2)
+    expected = np.sqrt(xi2 - k2)  # Im(ξ² − k²) > 0: the principal branch has Re, Im >= 0
+    assert np.all(np.isfinite(nu))
+    assert np.max(np.abs(nu - expected) / np.abs(expected)) < 1e-15
+    undamped = vertical_wavenumber(np.array([1.0, 4.0]), np.array([4.0 + 0j, 1.0 + 0j]))
+    np.testing.assert_allclose(undamped, [np.sqrt(3.0) * 1j, np.sqrt(3.0)], rtol=1e-15)
+
+
 def test_compliance_arguments():
     soil = HalfSpace(shear_wave_velocity=200.0)
     with pytest.raises(ValueError, match="xi = 0 rad/m and f = 0 Hz"):

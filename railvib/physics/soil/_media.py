@@ -62,16 +62,18 @@ def vertical_wavenumber(xi2: np.ndarray, k2: np.ndarray) -> np.ndarray:
     The principal root of a + ib (b ≥ 0) in real arithmetic: with m = |a + ib| and
     β = sqrt((m + |a|)/2), ν = β + ib/(2β) for a ≥ 0 and b/(2β) + iβ for a < 0 (no
     cancellation; within 2 ulp of ``np.sqrt``, and 2.6 times faster, the complex square root
-    being the kernel's costliest operation). m is sqrt(a² + b²), or ``np.hypot`` where a² could
-    overflow.
+    being the kernel's costliest operation). m is sqrt(a² + b²), or ``np.hypot`` where a² + b²
+    overflows.
     """
     k2 = np.asarray(k2, dtype=complex)
     a = np.subtract(xi2, k2.real)
     b = np.broadcast_to(np.abs(k2.imag), a.shape)
-    if a.size and max(np.max(np.abs(a)), np.max(b)) > _SQUARE_LIMIT:
+    with np.errstate(over="ignore"):  # an overflow is found below and taken by hypot
+        square = a * a + b * b
+    if a.size and not np.max(square) < np.inf:  # overflow (or NaN): the careful modulus
         modulus = np.hypot(a, b)
     else:
-        modulus = np.sqrt(a * a + b * b)
+        modulus = np.sqrt(square)
     large = np.sqrt(0.5 * (modulus + np.abs(a)))
     small = 0.5 * b / np.where(large > 0.0, large, 1.0)
     positive = a >= 0.0
@@ -79,10 +81,6 @@ def vertical_wavenumber(xi2: np.ndarray, k2: np.ndarray) -> np.ndarray:
     result.real = np.where(positive, large, small)
     result.imag = np.where(positive, small, large)
     return result
-
-
-#: Above this magnitude a² + b² could overflow (1e300 < 1.8e308).
-_SQUARE_LIMIT = 1e150
 
 
 def rayleigh_velocity_ratio(poisson_ratio: float) -> float:
