@@ -168,7 +168,7 @@ def test_stiffness_matrix_is_symmetric_and_stable_for_thick_layers():
 
 
 def test_vertical_wavenumber_is_the_principal_root_with_the_outgoing_branch():
-    """ν = sqrt(ξ² − k²) in real arithmetic: np.sqrt's principal root to a few ulp over 600
+    """ν = sqrt(ξ² − k²) in real arithmetic: np.sqrt's principal root to a few ulp over 450
     decades of magnitude (a² + b² overflowing above 1e154 takes hypot, without a warning);
     Im ν = +|ν| for an undamped medium inside its wavenumber (outgoing waves)."""
     import warnings
