@@ -222,6 +222,7 @@ def test_a_slow_trains_soil_table_is_interpolated_from_the_soils_own_step():
     1/(16 tau_max) and a cubic spline: within 1e-3 of the direct table on lines 4x finer than
     that step (a half-space at 10 m; tau_max from the farthest excitation point)."""
     from railvib.engine.signal import soil_line_step, source_transfer
+    from railvib.engine.source_lines import SOURCE_LINE_QUADRATURE
     from railvib.physics.soil import HalfSpace, point_transfer_table
 
     soil = HalfSpace(shear_wave_velocity=200.0)
@@ -237,8 +238,30 @@ def test_a_slow_trains_soil_table_is_interpolated_from_the_soils_own_step():
     assert np.max(error) < 1e-3
     coarse = 2.0 + np.arange(50) * step * 1.01  # lines coarser than the step: the direct table
     assert np.array_equal(
-        source_transfer(soil, x, coarse, points), point_transfer_table(soil, x, coarse, points)
+        source_transfer(soil, x, coarse, points),
+        point_transfer_table(soil, x, coarse, points, SOURCE_LINE_QUADRATURE),
     )
+
+
+@pytest.mark.parametrize("x", [3.0, 30.0])
+def test_the_source_lines_take_h_s_as_accurately_as_the_default_quadrature(x):
+    """SOURCE_LINE_QUADRATURE (2 nodes per period of J0 instead of 4): H_S at the excitation
+    points within 5e-9 of its largest value per radius against 8 nodes per period, on site W
+    and a soft half-space, 0.3-282 Hz (the default is within 5e-10)."""
+    import dataclasses
+
+    from railvib.engine.source_lines import SOURCE_LINE_QUADRATURE
+    from railvib.physics.soil import DEFAULT_QUADRATURE, HalfSpace, point_transfer_table
+
+    points = railvib.load_scenario("site_w").points
+    f = np.linspace(1.0 / 3.0, 282.0, 61)
+    fine = dataclasses.replace(DEFAULT_QUADRATURE, points_per_period=8.0)
+    for soil in (railvib.load_scenario("site_w").soil, HalfSpace(shear_wave_velocity=150.0)):
+        reference = point_transfer_table(soil, np.array([x]), f, points, fine)
+        scale = np.max(np.abs(reference), axis=-1, keepdims=True)
+        for quadrature, bound in ((SOURCE_LINE_QUADRATURE, 5e-9), (DEFAULT_QUADRATURE, 5e-10)):
+            table = point_transfer_table(soil, np.array([x]), f, points, quadrature)
+            assert np.max(np.abs(table - reference) / scale) < bound
 
 
 def test_the_matching_gain_steps_at_the_nearest_edge_only():

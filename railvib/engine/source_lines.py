@@ -14,6 +14,7 @@ themselves.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,11 +28,12 @@ from ..physics.pulses import (
     _filter_statistics,
     scattered_spectra,
 )
-from ..physics.soil import point_transfer_table
+from ..physics.soil import DEFAULT_QUADRATURE, point_transfer_table
 from .case import Case, slowest_shear_wave_velocity
 from .sources import filter_function
 
 __all__ = [
+    "SOURCE_LINE_QUADRATURE",
     "Arrivals",
     "line_filter",
     "line_statistics",
@@ -154,10 +156,11 @@ def soil_line_step(soil: object, x: np.ndarray, points: ExcitationPoints) -> flo
 def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
     """H_S(sqrt(x^2 + y_j^2), f) on the source lines ``f`` (equally spaced), (n_x, n_j, n_f).
 
-    Where the lines are at least as coarse as :func:`soil_line_step`, the table is computed on
-    them (fast trains); on finer lines (slow trains, whose windows are long) it is computed on
-    the soil's step and interpolated by a cubic spline in f (real and imaginary parts), so that
-    the soil's work does not grow with the signal's length. Accuracy against the direct table
+    The table is computed with :data:`SOURCE_LINE_QUADRATURE`. Where the lines are at least
+    as coarse as :func:`soil_line_step`, it is computed on them (fast trains); on finer lines
+    (slow trains, whose windows are long) it is computed on the soil's step and interpolated
+    by a cubic spline in f (real and imaginary parts), so that the soil's work does not grow
+    with the signal's length. Accuracy against the direct table
     (site W, 30 m, seed 1): at 10 m/s the signal differs by 6e-6 rms and its band levels by at
     most 0.003 dB, at 1 m/s by 1.2e-6 rms and 1e-6 dB (``benchmarks/bench_uncertainty.py
     --low-speed`` prints the 10 m/s figures); the spline's own error is 4e-4 of the table's
@@ -166,16 +169,29 @@ def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.nd
     return _transfer_on_lines(soil, x, f, points)(slice(None))
 
 
+#: The wavenumber quadrature of H_S on the source lines: the default's, with 2 nodes per period
+#: of J₀(ξ r_max) instead of 4. The poles are resolved by the relative step, which this does
+#: not change; it thins out the nodes at high wavenumbers, where the remainder is small and
+#: smooth. The table changes by 2e-9 of its largest value (against 8 nodes per period; the
+#: default's 4 give 2e-10, 1 node gives 1e-8; site W and a half-space, 3 and 30 m,
+#: 0.3–282 Hz, tests/test_signal.py), a passage signal by less than 1e-10 of its rms (site W,
+#: 160 km/h, 10 and 30 m), and the soil work of a passage falls by a fifth (site W's new soils:
+#: 1.20 s to 0.96 s for the 832 + 845 lines of the passages at 10 and 30 m). ``predict`` keeps
+#: the default.
+SOURCE_LINE_QUADRATURE = dataclasses.replace(DEFAULT_QUADRATURE, points_per_period=2.0)
+
+
 def _transfer_on_lines(soil: object, x: np.ndarray, f: np.ndarray, points):
     """:func:`source_transfer` as a function of a slice of the lines ``f``: on a slow train's
     fine lines the spline is evaluated block by block, never on all lines at once."""
     step = soil_line_step(soil, x, points)
     if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
-        table = point_transfer_table(soil, x, f, points)
+        table = point_transfer_table(soil, x, f, points, SOURCE_LINE_QUADRATURE)
         return lambda part: table[..., part]
     count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
     nodes = np.linspace(f[0], f[-1], count)
-    spline = CubicSpline(nodes, point_transfer_table(soil, x, nodes, points), axis=-1)
+    table = point_transfer_table(soil, x, nodes, points, SOURCE_LINE_QUADRATURE)
+    spline = CubicSpline(nodes, table, axis=-1)
     return lambda part: spline(f[part])
 
 
