@@ -246,6 +246,25 @@ def test_statistics_equal_those_of_the_samples_file(one_worker):
 
 
 # --------------------------------------------------------------------------- sensitivity
+def test_a_confidence_the_bootstrap_cannot_give_is_none_not_zero():
+    """8 samples: SALib's bootstrap of the third input's S1 meets a resample without variance
+    (its half-width NaN, with a RuntimeWarning); it is reported as None, without the warning,
+    and the other inputs keep their finite half-widths."""
+    import json
+    import warnings
+
+    rng = np.random.default_rng(0)
+    x = rng.uniform(size=(8, 3))
+    y = x[:, 0] + 0.1 * rng.normal(size=8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        indices = sensitivity(("a", "b", "c"), x, {"y": y[:, None]}, seed=1)
+    assert indices["c"]["y"]["S1_conf"] == [None]
+    assert all(0.0 < indices[n]["y"]["S1_conf"][0] < np.inf for n in "ab")
+    assert np.isfinite(indices["c"]["y"]["S1"][0])
+    json.dumps(indices, allow_nan=False)
+
+
 def test_sensitivity_ranks_the_dominant_input_first(one_worker):
     """12 dB of unevenness level against +-0.05 of scatter: the level decides v_rms."""
     indices = one_worker.summary["sensitivity"]

@@ -309,6 +309,7 @@ def _summarise(spec, samples, seed, matrix, rows, values, failures) -> dict:
     outputs = {"v_rms_m_per_s": numbers["v_rms_m_per_s"], "kb_fmax": numbers["kb_fmax"]}
     summary["sensitivity"] = _summary.sensitivity(spec.varied, matrix[ok], outputs, seed)
     summary["sensitivity_method"] = (
-        "RBD-FAST first-order S1 (SALib, given data), S1_conf the 95 % bootstrap half-width"
+        "RBD-FAST first-order S1 (SALib, given data), S1_conf the 95 % bootstrap half-width "
+        "(null where the bootstrap cannot give it)"
     )
     return summary

@@ -90,7 +90,9 @@ def sensitivity(names: tuple[str, ...], matrix: np.ndarray, outputs: dict, seed:
     """RBD-FAST S1 of each output (samples × distances) to each varied input, per distance.
 
     Returns ``{input: {output: {"S1": [...], "S1_conf": [...]}}}``; empty without varied inputs
-    or with fewer than 8 samples.
+    or with fewer than 8 samples. An output without spread has S1 = S1_conf = 0. S1_conf is
+    None where SALib's bootstrap cannot give it (with few samples a resample can lack all
+    variance, and its half-width is NaN): not known, rather than 0, which would read as certain.
     """
     count = matrix.shape[0]
     if not names or count < MIN_SENSITIVITY_SAMPLES:
@@ -115,12 +117,14 @@ def sensitivity(names: tuple[str, ...], matrix: np.ndarray, outputs: dict, seed:
             if np.ptp(y) == 0.0:
                 s1, conf = np.zeros(len(names)), np.zeros(len(names))
             else:
-                indices = rbd_fast.analyze(problem, matrix, y, M=harmonics, seed=seed)
+                # a resample without variance divides 0 by 0: its NaN is taken up below
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    indices = rbd_fast.analyze(problem, matrix, y, M=harmonics, seed=seed)
                 s1 = np.asarray(indices["S1"], dtype=float)
                 conf = np.asarray(indices["S1_conf"], dtype=float)
             for k, name in enumerate(names):
                 per_input[name]["S1"].append(float(s1[k]) if np.isfinite(s1[k]) else 0.0)
-                per_input[name]["S1_conf"].append(float(conf[k]) if np.isfinite(conf[k]) else 0.0)
+                per_input[name]["S1_conf"].append(float(conf[k]) if np.isfinite(conf[k]) else None)
         for name in names:
             result[name][output] = per_input[name]
     return result
