@@ -201,3 +201,28 @@ def test_chebyshev_values_below_the_window_equal_evaluation():
     scale = np.max(np.abs(direct), axis=0)
     assert np.max(np.abs(chebyshev - direct) / scale) < 1e-13
     assert counted[0] < 0.8 * counted[1]
+
+
+def test_strip_columns_evicted_by_a_later_call_are_recomputed(monkeypatch):
+    """Issue 29 item 3: on site W at Quadrature().refined(4), predict's ξ_y = 0 strip call was
+    NaN at 163–218 Hz after the track's strip calls. The remainder's cached columns of the
+    earlier calls were found by a membership test, then evicted from the bounded cache by the
+    new columns of the same call before they were read (read back as None, i.e. NaN). The same
+    sequence here, with the cache bound just above what the track's calls left in it."""
+    from railvib import clear_caches
+    from railvib.physics.soil import transfer_cache
+
+    soil = site_w()
+    f = np.geomspace(0.89125094, 281.83829313, 401)  # predict's grid frequencies
+    xi = np.geomspace(1e-3, 30.0, 300)[None, :]  # a track's wavenumbers at every frequency
+    clear_caches()
+    alone = soil.strip_compliance(np.zeros(f.size), f, WIDTH)
+    clear_caches()
+    for chunk in (f[256:320:2], f[320:384:2]):  # two of the track's chunks, high frequencies
+        soil.strip_compliance(xi, chunk[:, None], WIDTH)
+    monkeypatch.setattr(transfer_cache, "max_bytes", transfer_cache.nbytes + 1e6)
+    after = soil.strip_compliance(np.zeros(f.size), f, WIDTH)
+    monkeypatch.undo()
+    clear_caches()
+    assert np.all(np.isfinite(after))
+    assert np.array_equal(after, alone)

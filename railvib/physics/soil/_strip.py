@@ -372,12 +372,19 @@ def remainder_values(model: SpectralModel, nodes: np.ndarray, limits: np.ndarray
         return values
     prefix = cache_key("strip_remainder", model.identity, upper)
     keys = [f"{prefix}-{w!r}-{limit!r}" for w, limit in zip(model.omega, limits, strict=True)]
-    missing = np.array([j for j, key in enumerate(keys) if key not in transfer_cache], dtype=int)
-    computed = _remainder_columns(model, upper, limits, missing) if missing.size else None
-    position = {int(j): k for k, j in enumerate(missing)}
-    for j, key in enumerate(keys):
-        column = computed[:, position[j]] if j in position else None
-        values[split:, j] = transfer_cache.get_or_compute(key, lambda c=column: c)
+    # the cached columns are read before anything is stored: storing the new ones may evict
+    # old ones from the bounded cache (a column found by a membership test and read after the
+    # new ones were stored could be gone by then)
+    held = [transfer_cache.get(key) for key in keys]
+    missing = np.array([j for j, column in enumerate(held) if column is None], dtype=int)
+    for j, column in enumerate(held):
+        if column is not None:
+            values[split:, j] = column
+    if missing.size:
+        computed = _remainder_columns(model, upper, limits, missing)
+        values[split:, missing] = computed
+        for k, j in enumerate(missing):
+            transfer_cache.get_or_compute(keys[j], lambda c=computed[:, k]: c)  # stored as a copy
     return values
 
 
