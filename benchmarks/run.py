@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT))
 
 import railvib  # noqa: E402
 from railvib.base.memo import forget_results  # noqa: E402
-from railvib.base.wavenumber import WavenumberQuadrature  # noqa: E402
+from railvib.base.numerics import WavenumberQuadrature  # noqa: E402
 from railvib.io.models import load_scenario  # noqa: E402
 from railvib.physics.passage import BandGrid  # noqa: E402
 

@@ -49,6 +49,7 @@ BAD_INPUTS = [
     (["--distance", "abc"], ["--distance", "not a number", "'abc'"]),
     (["--distance", "0"], ["--distance", "(0, inf) m", "got 0"]),
     (["--realisations", "0"], ["--realisations", "[1, 100000]", "got 0"]),
+    (["--refinement", "8"], ["--refinement", "[0.25, 4]", "got 8"]),
     (["--output", "missing/out.csv"], ["--output", "does not exist", "missing"]),
     (["--plot", "plot.txt"], ["--plot", ".png", "plot.txt"]),
     (["--format", "xml"], ["--format", "invalid choice", "'xml'"]),

@@ -272,7 +272,7 @@ def test_interpolated_track_stiffness_matches_the_direct_one(site_w):
     grid = BandGrid(points_per_band=16)
     track = railvib.ballast_track(sleeper_pad_stiffness=10e6)
     vehicle = railvib.Vehicle()
-    h_v, h_v_eff = _vehicle_track_transfers(vehicle, track, site_w, grid, "continuous")
+    h_v, h_v_eff = _vehicle_track_transfers(vehicle, track, site_w, grid)
     f = grid.frequencies
     direct = railvib.vehicle_track_transfer(vehicle, track, site_w, f)
     direct_eff = railvib.vehicle_track_transfer(vehicle, track, site_w, f, effective=True)

@@ -390,8 +390,7 @@ def test_interpolated_point_integrand_matches_evaluation_at_every_node(thickness
     layer over a stiff half-space, and that route needs at least 3 times as many H_zz values."""
     from soil_counting import counted_pairs
 
-    from railvib.physics.soil import _hankel
-    from railvib.physics.soil._settings import DEFAULT_QUADRATURE
+    from railvib.physics.soil import DEFAULT_QUADRATURE, _hankel
 
     soil = LayeredSoil(
         layers=(Layer(thickness=thickness, shear_wave_velocity=270.0),),

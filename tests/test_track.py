@@ -7,7 +7,7 @@ import pytest
 from reference import beam_on_winkler as ref
 
 import railvib
-from railvib.base.wavenumber import WavenumberQuadrature
+from railvib.base.numerics import WavenumberQuadrature
 from railvib.physics.track import chain_response
 
 EI = 1.28e7  # N m^2, two UIC 60 rails

@@ -1,2 +1,3 @@
 """The base layer: argument checks (ArgumentError), the one cache, atomic file writing, progress
-reporting, the wavenumber quadrature and TOML-table conversion. Imports nothing of railvib."""
+reporting, the numerical settings (every quadrature and grid) and TOML-table conversion. Imports
+nothing of railvib."""

@@ -24,6 +24,7 @@ from numbers import Integral
 
 import numpy as np
 
+from ..base.numerics import Numerics, numerics
 from ..base.validate import (
     ArgumentError,
     as_real_array,
@@ -107,6 +108,10 @@ class Case:
     excitation : railvib.physics.excitation.Excitation or None
         The resolved ``unevenness`` / ``axle_box_acceleration`` input of the dynamic loads
         (None: the paper's irregularities, formula 26).
+    refinement : float
+        The factor on every numerical setting (:mod:`railvib.base.numerics`); the grid's
+        default has its ``points_per_band``. Outside the public range (refinement 8, the
+        contract's reference) through ``dataclasses.replace`` only.
     """
 
     track: Track
@@ -127,6 +132,12 @@ class Case:
     reference_time: float = OPTION["reference_time"].default
     grid: BandGrid = BandGrid()
     excitation: object = None
+    refinement: float = OPTION["refinement"].default
+
+    @property
+    def numerics(self) -> Numerics:
+        """The numerical settings of the case (:func:`railvib.base.numerics.numerics`)."""
+        return numerics(self.refinement)
 
     @property
     def distances(self) -> np.ndarray:
@@ -196,7 +207,8 @@ def prediction_case(arguments: Mapping[str, object]) -> Case:
     OPTION["pulse_filter"].check(a["pulse_filter"])
     common.update(_support(a["support"], common["soil"]))
     reference_time = OPTION["reference_time"].check(a["reference_time"])
-    grid = BandGrid() if a["grid"] is None else a["grid"]
+    refinement = OPTION["refinement"].check(a["refinement"])
+    grid = _grid(a["grid"], refinement)
     case = Case(
         **common,
         method=a["method"],
@@ -206,6 +218,7 @@ def prediction_case(arguments: Mapping[str, object]) -> Case:
         reference_time=reference_time,
         grid=grid,
         excitation=resolve_excitation(a, n_bands=grid.centres.size),
+        refinement=refinement,
     )
     np.random.default_rng(a["seed"])  # numpy's own refusal of a seed it cannot use
     return case
@@ -223,12 +236,25 @@ def signal_case(arguments: Mapping[str, object]) -> SignalCase:
     _one_distance(common["distance"], a["distance"])
     OPTION["pulse_filter"].check(a["pulse_filter"])
     common.update(_support(a["support"], common["soil"]))
-    grid = BandGrid() if a["grid"] is None else a["grid"]
+    refinement = OPTION["refinement"].check(a["refinement"])
+    grid = _grid(a["grid"], refinement)
     excitation = resolve_excitation(a, n_bands=grid.centres.size)
     case = Case(
-        **common, seed=a["seed"], pulse_filter=a["pulse_filter"], grid=grid, excitation=excitation
+        **common,
+        seed=a["seed"],
+        pulse_filter=a["pulse_filter"],
+        grid=grid,
+        excitation=excitation,
+        refinement=refinement,
     )
     return with_sampling(case, a["sampling_rate"], a["duration"])
+
+
+def _grid(grid: BandGrid | None, refinement: float) -> BandGrid:
+    """The given grid, or the default bands with the refinement's points per band."""
+    if grid is not None:
+        return grid
+    return BandGrid(points_per_band=numerics(refinement).points_per_band)
 
 
 def _arguments(arguments: Mapping[str, object], scope: str) -> dict:

@@ -285,6 +285,14 @@ OPTIONS: tuple[Option, ...] = (
         checked=False,
     ),
     Option(
+        name="refinement",
+        help="factor on every quadrature and grid of the numerics (railvib.base.numerics): "
+        "steps divided, node counts multiplied; 1 is within 1e-4 of the converged bands",
+        default=1.0,
+        low=0.25,
+        high=4.0,
+    ),
+    Option(
         name="sampling_rate",
         help="samples per second of a passage signal, above twice the top band's upper edge",
         default=1024.0,

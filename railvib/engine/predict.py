@@ -161,6 +161,7 @@ def predict(
     progress: bool | Progress = False,
     unevenness: object = "paper",
     axle_box_acceleration: object = None,
+    refinement: float = 1.0,
 ) -> Prediction:
     """Predict the ground vibration of a train passage in one-third-octave bands.
 
@@ -211,6 +212,11 @@ def predict(
     axle_box_acceleration : array_like, optional
         Measured band rms axle-box accelerations, m/s², one per band: the dynamic loads are then
         m_W·a (paper §5.1), bypassing the irregularities (:mod:`railvib.physics.excitation`).
+    refinement : float
+        Factor on every quadrature and grid of the numerics, in [0.25, 4]
+        (:mod:`railvib.base.numerics`): steps divided by it, node counts multiplied; the
+        default grid gets 16·refinement points per band. 1 keeps the bands within 1e-4 of the
+        converged ones (README, "Performance"); the cost grows about like the refinement.
 
     Returns
     -------
@@ -297,6 +303,7 @@ def _settings(case: Case) -> dict:
         "support": case.support_label,
         "reference_time": case.reference_time,
         "points_per_band": case.grid.points_per_band,
+        "refinement": case.refinement,
         "track": case.track.name,
         "axle_load": case.vehicle.axle_load,
         "wheelset_mass": case.vehicle.wheelset_mass,
@@ -325,7 +332,7 @@ def _monte_carlo_energies(case: Case, transfer, filter_function, mean, v_quasi, 
     quasi_energy = 2.0 * train_band_integrals(grid, np.abs(v_quasi) ** 2, vehicle, speed)
     scattered_energy = np.zeros_like(quasi_energy)
     static_energy = np.zeros_like(quasi_energy)
-    table = FilterTable.build(filter_function, f, scatter)
+    table = FilterTable.build(filter_function, f, scatter, nodes=case.numerics.filter_table_nodes)
     batch = 25
     for start in range(0, realisations, batch):
         count = min(batch, realisations - start)

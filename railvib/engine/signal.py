@@ -223,6 +223,7 @@ def passage_signal(
     grid: BandGrid | None = None,
     unevenness: object = "paper",
     axle_box_acceleration: object = None,
+    refinement: float = 1.0,
 ) -> PassageSignal:
     """Synthesise the vertical ground velocity of one train passage at one receiver.
 
@@ -258,6 +259,9 @@ def passage_signal(
         16 points per band, 1–250 Hz).
     unevenness, axle_box_acceleration :
         The excitation input of the dynamic loads, as for :func:`railvib.predict`.
+    refinement : float
+        Factor on every quadrature and grid of the numerics, in [0.25, 4], as for
+        :func:`railvib.predict`.
 
     Returns
     -------
@@ -429,6 +433,7 @@ def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) 
         "fine_line_spacing": w.fs / n_fft,
         "f_max": w.f_top,
         "points_per_band": case.grid.points_per_band,
+        "refinement": case.refinement,
         "dynamic_band_gains": tuple(float(g) for g in gains),
     }
 

@@ -14,23 +14,22 @@ themselves.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ..base.numerics import NUMERICS, Numerics
 from ..physics.bands import BandGrid
 from ..physics.pulses import (
     ExcitationPoints,
     FilterTable,
     LogFrequencyFilter,
-    _filter_statistics,
     scattered_spectra,
 )
-from ..physics.soil import DEFAULT_QUADRATURE, point_transfer_table
+from ..physics.soil import point_transfer_table
 from .case import Case, slowest_shear_wave_velocity
-from .sources import filter_function
+from .sources import filter_function, filter_statistics
 
 __all__ = [
     "SOURCE_LINE_QUADRATURE",
@@ -59,7 +58,7 @@ def source_lines(case: Case, f: np.ndarray, dynamic, rng: np.random.Generator):
     (:func:`railvib.physics.pulses.scattered_spectra`; None without scatter) and the dynamic
     loads' :class:`Arrivals`. The support is drawn as ``scattered_realisations`` draws it."""
     points, q = case.points, case.stiffness_scatter
-    transfer_on = _transfer_on_lines(case.soil, case.distances, f, points)
+    transfer_on = _transfer_on_lines(case.soil, case.distances, f, points, case.numerics)
     arrivals = Arrivals.start(dynamic.amplitudes, dynamic.responses[:, 0], f, case.grid, points)
     scattered = None
     if q > 0.0:
@@ -99,10 +98,12 @@ def _deviations(case: Case, f: np.ndarray, rand: np.ndarray):
 
         return on_spline
     h_f = filter_function(case)
-    mean, _ = _filter_statistics(h_f, f, q)
+    mean, _ = filter_statistics(case, h_f, f)
+    table_nodes = case.numerics.filter_table_nodes
 
     def on_lines(part: slice):
-        table, block_mean = FilterTable.build(h_f, f[part], q), mean[part]
+        table = FilterTable.build(h_f, f[part], q, nodes=table_nodes)
+        block_mean = mean[part]
         return lambda local: table.interpolate(rand, local) - block_mean[local, None, None]
 
     return on_lines
@@ -118,11 +119,19 @@ def line_filter(case: Case, f: np.ndarray) -> LogFrequencyFilter | None:
     """
     if f.size < 2:
         return None
-    nodes = LogFrequencyFilter.node_count(float(f[0]), float(f[-1]))
+    settings = case.numerics
+    ratio = settings.log_filter_ratio
+    nodes = LogFrequencyFilter.node_count(float(f[0]), float(f[-1]), ratio)
     if f.size < FILTER_LINES_PER_NODE * nodes:
         return None
     return LogFrequencyFilter.build(
-        filter_function(case), float(f[0]), float(f[-1]), case.stiffness_scatter
+        filter_function(case),
+        float(f[0]),
+        float(f[-1]),
+        case.stiffness_scatter,
+        ratio=ratio,
+        statistics_nodes=settings.filter_nodes,
+        table_nodes=settings.filter_table_nodes,
     )
 
 
@@ -134,29 +143,35 @@ def line_statistics(case: Case, f: np.ndarray):
 
 
 #: Nodes per period 1/tau of the soil's grid for the point transfer functions: H_S(r, f) varies
-#: in f like exp(-i 2 pi f tau), tau = r / c the travel time of its slowest waves.
-SOIL_NODES_PER_PERIOD = 16
+#: in f like exp(-i 2 pi f tau), tau = r / c the travel time of its slowest waves (at
+#: refinement 1: :data:`railvib.base.numerics.NUMERICS`).
+SOIL_NODES_PER_PERIOD = NUMERICS.line_nodes_per_period
 #: The slowest waves' speed as a fraction of the slowest shear-wave velocity (below the
 #: Rayleigh wave's 0.93 of a soil with Poisson's ratio 1/3).
 SLOWEST_WAVE_FRACTION = 0.85
 
 
-def soil_line_step(soil: object, x: np.ndarray, points: ExcitationPoints) -> float:
+def soil_line_step(
+    soil: object, x: np.ndarray, points: ExcitationPoints, per_period: float = SOIL_NODES_PER_PERIOD
+) -> float:
     """The frequency step, Hz, on which H_S at the excitation points is computed and then
-    interpolated: 1 / (16 tau_max), tau_max = r_max / (0.85 v_S,min) the longest travel time
-    from a point (r_max = sqrt(x_max^2 + y_max^2)); inf for a soil without velocities (then
-    the table is computed on the lines themselves)."""
+    interpolated: 1 / (``per_period`` tau_max) (16 at refinement 1), tau_max = r_max /
+    (0.85 v_S,min) the longest travel time from a point (r_max = sqrt(x_max^2 + y_max^2));
+    inf for a soil without velocities (then the table is computed on the lines themselves)."""
     slowest = slowest_shear_wave_velocity(soil)
     if slowest is None:
         return np.inf
     r_max = float(np.hypot(np.max(x), np.max(np.abs(points.positions))))
-    return SLOWEST_WAVE_FRACTION * slowest / (SOIL_NODES_PER_PERIOD * r_max)
+    return SLOWEST_WAVE_FRACTION * slowest / (per_period * r_max)
 
 
-def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
+def source_transfer(
+    soil: object, x: np.ndarray, f: np.ndarray, points, numerics: Numerics = NUMERICS
+) -> np.ndarray:
     """H_S(sqrt(x^2 + y_j^2), f) on the source lines ``f`` (equally spaced), (n_x, n_j, n_f).
 
-    The table is computed with :data:`SOURCE_LINE_QUADRATURE`. Where the lines are at least
+    The table is computed with ``numerics.source_lines`` (:data:`SOURCE_LINE_QUADRATURE` at
+    refinement 1). Where the lines are at least
     as coarse as :func:`soil_line_step`, it is computed on them (fast trains); on finer lines
     (slow trains, whose windows are long) it is computed on the soil's step and interpolated
     by a cubic spline in f (real and imaginary parts), so that the soil's work does not grow
@@ -166,7 +181,7 @@ def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.nd
     --low-speed`` prints the 10 m/s figures); the spline's own error is 4e-4 of the table's
     largest value on a half-space (tests/test_signal.py).
     """
-    return _transfer_on_lines(soil, x, f, points)(slice(None))
+    return _transfer_on_lines(soil, x, f, points, numerics)(slice(None))
 
 
 #: The wavenumber quadrature of H_S on the source lines: the default's, with 2 nodes per period
@@ -177,20 +192,21 @@ def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.nd
 #: 0.3–282 Hz, tests/test_signal.py), a passage signal by less than 1e-10 of its rms (site W,
 #: 160 km/h, 10 and 30 m), and the soil work of a passage falls by a fifth (site W's new soils:
 #: 1.20 s to 0.96 s for the 832 + 845 lines of the passages at 10 and 30 m). ``predict`` keeps
-#: the default.
-SOURCE_LINE_QUADRATURE = dataclasses.replace(DEFAULT_QUADRATURE, points_per_period=2.0)
+#: the default. (:data:`railvib.base.numerics.NUMERICS`'s ``source_lines``.)
+SOURCE_LINE_QUADRATURE = NUMERICS.source_lines
 
 
-def _transfer_on_lines(soil: object, x: np.ndarray, f: np.ndarray, points):
+def _transfer_on_lines(soil: object, x: np.ndarray, f: np.ndarray, points, numerics: Numerics):
     """:func:`source_transfer` as a function of a slice of the lines ``f``: on a slow train's
     fine lines the spline is evaluated block by block, never on all lines at once."""
-    step = soil_line_step(soil, x, points)
+    step = soil_line_step(soil, x, points, numerics.line_nodes_per_period)
+    quadrature = numerics.source_lines
     if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
-        table = point_transfer_table(soil, x, f, points, SOURCE_LINE_QUADRATURE)
+        table = point_transfer_table(soil, x, f, points, quadrature)
         return lambda part: table[..., part]
     count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
     nodes = np.linspace(f[0], f[-1], count)
-    table = point_transfer_table(soil, x, nodes, points, SOURCE_LINE_QUADRATURE)
+    table = point_transfer_table(soil, x, nodes, points, quadrature)
     spline = CubicSpline(nodes, table, axis=-1)
     return lambda part: spline(f[part])
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import interpolate
 
+from ..base.numerics import NUMERICS, Numerics
 from ..physics.bands import BandGrid
 from ..physics.interaction import _stiffness_transfer, contact_transfers
 from ..physics.passage import train_band_integrals
@@ -37,6 +38,7 @@ from ..physics.pulses import (
     window_sum,
 )
 from ..physics.soil import point_transfer_table
+from ..physics.support import track_support
 from ..physics.track_response import (
     _support_filter,
     _track_compliance,
@@ -48,26 +50,48 @@ from ..physics.track_response import (
 #: (with measured axle-box accelerations, one type ``axle_box`` instead:
 #: railvib.physics.excitation).
 IRREGULARITY_TYPES = ("support", "unevenness", "stiffness", "sleeper")
-#: Sub-intervals per band of the grid on which K_T is computed and then interpolated.
-TRACK_POINTS_PER_BAND = 8
+#: Sub-intervals per band of the grid on which K_T is computed and then interpolated (at
+#: refinement 1: :data:`railvib.base.numerics.NUMERICS`).
+TRACK_POINTS_PER_BAND = NUMERICS.track_points_per_band
 
 
 def grid_transfer(case, x: np.ndarray | None = None) -> np.ndarray:
     """H_S(x, y_j, f) on the case's band grid, m/N, shape (n_x, n_points, n_nodes)."""
     x = case.distances if x is None else x
-    return point_transfer_table(case.soil, x, case.grid.frequencies, case.points)
+    return point_transfer_table(
+        case.soil, x, case.grid.frequencies, case.points, case.numerics.soil
+    )
+
+
+def resolved_support(track, soil, support: str, numerics: Numerics = NUMERICS):
+    """What the track rests on as a support object (:func:`railvib.physics.support.track_support`)
+    whose soil integrals take the settings ``numerics.soil``; an explicit support as it is."""
+    return track_support(
+        soil,
+        width=track.width,
+        bending_stiffness=track.bending_stiffness,
+        kind=support,
+        quadrature=numerics.soil,
+    )
 
 
 def filter_function(case):
     """The axle-pulse filter H_F(f, scale) of the case (track model's H_sT, or the paper's)."""
     if case.pulse_filter == "paper":
         return paper_filter(case.speed)
-    track, soil, speed, support = case.track, case.track_soil, case.speed, case.support
+    track, speed = case.track, case.speed
+    support = resolved_support(track, case.track_soil, case.support, case.numerics)
 
     def computed(f: np.ndarray, scale: np.ndarray) -> np.ndarray:
-        return _support_filter(track, soil, f, speed, support, scale)
+        return _support_filter(track, support, f, speed, "continuous", scale)
 
     return computed
+
+
+def filter_statistics(case, h_f, f: np.ndarray):
+    """μ and σ² of the filter ``h_f`` over the case's random support on ``f``
+    (:func:`railvib.physics.pulses.filter_statistics` with the case's nodes)."""
+    return _filter_statistics(h_f, f, case.stiffness_scatter, case.numerics.filter_nodes)
 
 
 def quasi_static(case, x: np.ndarray, f: np.ndarray, h_f=None, statistics=None):
@@ -80,11 +104,12 @@ def quasi_static(case, x: np.ndarray, f: np.ndarray, h_f=None, statistics=None):
     """
     if statistics is None:
         h_f = filter_function(case) if h_f is None else h_f
-        statistics = _filter_statistics(h_f, f, case.stiffness_scatter)
+        statistics = filter_statistics(case, h_f, f)
     mean, variance = statistics
     omega = 2.0 * np.pi * f
     load = case.vehicle.axle_load
-    spectrum = 1j * omega * load * mean * _moving_load_transfer(case.soil, x, f, case.speed)
+    panels = case.numerics.moving_load_panels
+    spectrum = 1j * omega * load * mean * _moving_load_transfer(case.soil, x, f, case.speed, panels)
     return spectrum, mean, variance
 
 
@@ -142,6 +167,7 @@ def dynamic_sources(case, transfer: np.ndarray) -> DynamicSources:
         case.speed,
         case.support,
         case.excitation,
+        case.numerics,
     )
     g = moving_point_weights(transfer, case.points, grid.frequencies, case.speed)
     amplitudes = np.array([amplitude for _, amplitude in transfers.values()], dtype=float)
@@ -153,21 +179,34 @@ def dynamic_sources(case, transfer: np.ndarray) -> DynamicSources:
     return DynamicSources(amplitudes=amplitudes, responses=responses, loads=loads)
 
 
-def dynamic_transfers(track, soil, vehicle, irregularities, grid, speed, support, excitation=None):
+def dynamic_transfers(
+    track,
+    soil,
+    vehicle,
+    irregularities,
+    grid,
+    speed,
+    support,
+    excitation=None,
+    numerics: Numerics = NUMERICS,
+):
     """Per irregularity type the transfer to the rail force H (N/m) and the band amplitude (m).
 
     Returns ``(transfers, h_t)``: ``transfers`` maps support, unevenness, stiffness, sleeper to
     (H at the grid nodes, s_b per band); ``h_t`` is the track's force transfer H_T to the soil.
     ``soil`` is what the track rests on (the soil, or an explicit support); ``excitation``
-    (:func:`railvib.physics.excitation.resolve_excitation`) replaces the irregularity input.
+    (:func:`railvib.physics.excitation.resolve_excitation`) replaces the irregularity input;
+    ``numerics`` the numerical settings (:mod:`railvib.base.numerics`).
     """
     f = grid.frequencies
-    h_v, h_v_eff = vehicle_track_transfers(vehicle, track, soil, grid, support)
-    h_st = _support_filter(track, soil, f, speed, support)
+    resting = resolved_support(track, soil, support, numerics)
+    h_v, h_v_eff = vehicle_track_transfers(vehicle, track, resting, grid, numerics)
+    h_st = _support_filter(track, resting, f, speed)
     # formula 15 perturbs a local support: on a continuous soil, its Winkler fit (see
     # railvib.stiffness_variation_filter)
-    h_kt = _stiffness_transfer(vehicle, track, soil, f, speed, support="winkler")
-    h_t = _track_force_transfer(track, soil, f, support)
+    winkler = resolved_support(track, soil, "winkler", numerics)
+    h_kt = _stiffness_transfer(vehicle, track, winkler, f, speed, "winkler", numerics.static_track)
+    h_t = _track_force_transfer(track, resting, f)
     bands = irregularities._bands(grid.centres, speed)
     transfers = {
         "support": (h_v * h_st, bands.support),
@@ -180,22 +219,23 @@ def dynamic_transfers(track, soil, vehicle, irregularities, grid, speed, support
     return transfers, h_t
 
 
-def vehicle_track_transfers(vehicle, track, soil, grid: BandGrid, support: str):
-    """H_V and H_V* (:func:`railvib.physics.interaction.contact_transfers`) on ``grid``, N/m.
+def vehicle_track_transfers(vehicle, track, support, grid: BandGrid, numerics: Numerics = NUMERICS):
+    """H_V and H_V* (:func:`railvib.physics.interaction.contact_transfers`) on ``grid``, N/m,
+    for the track on ``support`` (:func:`resolved_support`).
 
     K_T(ω) is smooth in frequency (the track–soil system is damped by radiation), and its
     wavenumber integral is the costliest part of a cold prediction on a continuous soil: it is
-    computed at 8 points per band and interpolated by a cubic spline in log f (relative error
-    2e-4 for the track with 10 MN/m sleeper pads on the site-W soil, tests/test_predict.py).
+    computed at ``numerics.track_points_per_band`` (8) points per band and interpolated by a
+    cubic spline in log f (relative error 2e-4 for the track with 10 MN/m sleeper pads on the
+    site-W soil, tests/test_predict.py).
     """
     f = grid.frequencies
-    if grid.points_per_band > TRACK_POINTS_PER_BAND:
-        coarse = BandGrid(
-            points_per_band=TRACK_POINTS_PER_BAND, f_min=grid.f_min, f_max=grid.f_max
-        ).frequencies
-        values = _track_compliance(track, soil, coarse, support)
+    points, quadrature = numerics.track_points_per_band, numerics.track
+    if grid.points_per_band > points:
+        coarse = BandGrid(points_per_band=points, f_min=grid.f_min, f_max=grid.f_max).frequencies
+        values = _track_compliance(track, support, coarse, "continuous", quadrature)
         compliance = interpolate.CubicSpline(np.log(coarse), values)(np.log(f))
     else:
-        compliance = _track_compliance(track, soil, f, support)
-    static = static_track_stiffness(track, soil, support=support)
+        compliance = _track_compliance(track, support, f, "continuous", quadrature)
+    static = static_track_stiffness(track, support, quadrature=quadrature)
     return contact_transfers(vehicle.dynamic_stiffness(f), 1.0 / compliance, static)

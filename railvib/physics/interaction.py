@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..base.numerics import WavenumberQuadrature
 from ..base.validate import as_frequencies, check_positive
-from ..base.wavenumber import DEFAULT_QUADRATURE, STATIC_QUADRATURE, WavenumberQuadrature
 from .support import SupportKind
 from .track import Track
 from .track_response import (
+    DEFAULT_QUADRATURE,
+    STATIC_QUADRATURE,
     _stiffness_variation_filter,
     static_track_stiffness,
     track_force_transfer,

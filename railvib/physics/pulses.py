@@ -39,17 +39,18 @@ from scipy import special
 from scipy.interpolate import CubicSpline
 
 from ..base.memo import memoize
+from ..base.numerics import NUMERICS
 from ..base.validate import ArgumentError, as_real_array, check_int, check_positive, check_range
 from .soil import point_transfer_table  # noqa: F401 - its former home; a soil quantity
 from .support import soil_kernel
 
 #: ξ x beyond which the quasi-static response is below e^{-60} of its static value and set to 0
 _EVANESCENT_LIMIT = 60.0
-#: Gauss–Legendre panels (6 nodes) of the moving-load integral on ξ_x/ξ in (0, 16) at ξ x = 60
-_MOVING_LOAD_PANELS = 320
-#: The panel counts used: each frequency gets the fewest that keep 12 nodes per period of
-#: cos(ξ_x x) at its largest ξ x (320 at ξ x = 60, 40 for ξ x up to 7.5)
-_MOVING_LOAD_RULES = (40, 80, 160, 320)
+#: The panel counts of Gauss–Legendre panels (6 nodes) of the moving-load integral on ξ_x/ξ in
+#: (0, 16): each frequency gets the fewest that keep 12 nodes per period of cos(ξ_x x) at its
+#: largest ξ x (the last, 320, at ξ x = 60; 40 for ξ x up to 7.5); at refinement 1
+#: (:data:`railvib.base.numerics.NUMERICS`).
+_MOVING_LOAD_RULES = NUMERICS.moving_load_panels
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -130,7 +131,11 @@ def paper_filter(speed: float, *, cutoff: float = 13.0, reference_speed: float =
 
 
 def filter_statistics(
-    filter_function: FilterFunction, f: np.ndarray, scatter: float, *, nodes: int = 48
+    filter_function: FilterFunction,
+    f: np.ndarray,
+    scatter: float,
+    *,
+    nodes: int = NUMERICS.filter_nodes,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Mean μ = E[H_F] and variance σ² = E|H_F − μ|² over k = k_0 (1 + q·rand), rand ~ U(−1, 1).
 
@@ -155,7 +160,7 @@ def filter_statistics(
 
 
 def _filter_statistics(
-    filter_function: FilterFunction, f: np.ndarray, q: float, nodes: int = 48
+    filter_function: FilterFunction, f: np.ndarray, q: float, nodes: int = NUMERICS.filter_nodes
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`filter_statistics` of a checked scatter q in [0, 1) and node count (the engine's
     kernel, no argument checks)."""
@@ -186,7 +191,7 @@ _STATISTICS_CHUNK = 8192
 #: Elements (frequencies x realisations x points) per chunk of :func:`scattered_spectra`.
 _SCATTERED_CHUNK = 2_000_000
 #: Ratio of neighbouring nodes of :class:`LogFrequencyFilter`.
-LOG_FILTER_RATIO = 1.01
+LOG_FILTER_RATIO = NUMERICS.log_filter_ratio
 
 
 def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np.ndarray:
@@ -229,17 +234,24 @@ def moving_load_transfer(soil: object, x: object, f: object, speed: float) -> np
 
 
 @memoize()
-def _moving_load_transfer(soil: object, x: np.ndarray, f: np.ndarray, speed: float) -> np.ndarray:
+def _moving_load_transfer(
+    soil: object,
+    x: np.ndarray,
+    f: np.ndarray,
+    speed: float,
+    rules: tuple[int, ...] = _MOVING_LOAD_RULES,
+) -> np.ndarray:
     """:func:`moving_load_transfer` of checked arguments (x, f float arrays > 0, speed > 0): the
-    engine's kernel (:mod:`railvib.engine.sources`), no argument checks."""
+    engine's kernel (:mod:`railvib.engine.sources`), no argument checks; ``rules`` the panel
+    counts (ascending, the last at ξ x = 60: a case's ``numerics.moving_load_panels``)."""
     x, f = np.asarray(x, dtype=float).ravel(), np.asarray(f, dtype=float).ravel()
     result = np.zeros((x.size, f.size), dtype=complex)
     xi = 2.0 * np.pi * f / speed
     live = xi * x.min() < _EVANESCENT_LIMIT
     # panels that give 12 nodes per period of cos(ξ_x x) at the largest ξ x of each frequency
-    needed = _MOVING_LOAD_PANELS * np.minimum(xi * x.max(), _EVANESCENT_LIMIT) / _EVANESCENT_LIMIT
+    needed = rules[-1] * np.minimum(xi * x.max(), _EVANESCENT_LIMIT) / _EVANESCENT_LIMIT
     fewer = 0
-    for panels in _MOVING_LOAD_RULES:
+    for panels in rules:
         block = live & (needed > fewer) & (needed <= panels)
         fewer = panels
         if np.any(block):
@@ -321,7 +333,12 @@ class FilterTable:
 
     @classmethod
     def build(
-        cls, filter_function: FilterFunction, f: np.ndarray, scatter: float, *, nodes: int = 257
+        cls,
+        filter_function: FilterFunction,
+        f: np.ndarray,
+        scatter: float,
+        *,
+        nodes: int = NUMERICS.filter_table_nodes,
     ) -> FilterTable:
         """Tabulate ``filter_function`` at ``nodes`` uniform values of rand.
 
@@ -379,12 +396,17 @@ class LogFrequencyFilter:
         scatter: float,
         *,
         ratio: float = LOG_FILTER_RATIO,
+        statistics_nodes: int = NUMERICS.filter_nodes,
+        table_nodes: int = NUMERICS.filter_table_nodes,
     ) -> LogFrequencyFilter:
         """Nodes from ``f_low`` to ``f_high`` (Hz, 0 < f_low < f_high) about ``ratio`` (> 1)
-        apart, for the scatter q in [0, 1) (checked by the caller)."""
+        apart, for the scatter q in [0, 1) (checked by the caller); ``statistics_nodes`` and
+        ``table_nodes`` as :func:`filter_statistics`'s and :class:`FilterTable`'s ``nodes``."""
         nodes = np.geomspace(f_low, f_high, cls.node_count(f_low, f_high, ratio))
-        mean, variance = _filter_statistics(filter_function, nodes, scatter)
-        table = FilterTable.build(filter_function, nodes, scatter) if scatter > 0.0 else None
+        mean, variance = _filter_statistics(filter_function, nodes, scatter, statistics_nodes)
+        table = None
+        if scatter > 0.0:
+            table = FilterTable.build(filter_function, nodes, scatter, nodes=table_nodes)
         return cls(nodes=nodes, mean=mean, variance=variance, table=table)
 
     @staticmethod

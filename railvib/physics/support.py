@@ -16,6 +16,7 @@ fitted Winkler approximation (:func:`winkler_support`).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
@@ -86,27 +87,37 @@ class ContinuousSupport:
     reference_stiffness : float
         Static stiffness of the Winkler fit at the track's characteristic wavenumber, N/m²; used
         to scale the wavenumber quadrature and as k_0 of the stiffness variation (formula 15).
+    quadrature : railvib.base.numerics.Quadrature, optional
+        The soil's numerical settings (None: its default); another soil object is called
+        without them.
     """
 
     soil: object
     width: float
     reference_stiffness: float
+    quadrature: object = None
 
     def __call__(self, omega: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """Dynamic strip stiffness k_S(ω, ξ), N/m²."""
-        strip_stiffness = soil_kernel(self.soil, "strip_stiffness")
+        strip_stiffness = soil_kernel(self.soil, "strip_stiffness", self.quadrature)
         return strip_stiffness(xi, np.asarray(omega) / (2.0 * np.pi), self.width)
 
     def static(self, xi: np.ndarray) -> np.ndarray:
         """Static strip stiffness k_S(0, ξ), N/m² (ξ > 0)."""
-        return soil_kernel(self.soil, "strip_stiffness")(xi, 0.0, self.width)
+        return soil_kernel(self.soil, "strip_stiffness", self.quadrature)(xi, 0.0, self.width)
 
 
-def soil_kernel(soil: object, method: str) -> Callable:
+def soil_kernel(soil: object, method: str, quadrature: object = None) -> Callable:
     """The soil's ``method`` for the engine: a railvib soil's unchecked kernel ``_<method>``
     (the engine's wavenumbers, frequencies and widths are in range by construction; the public
-    method checks its arguments), else the public method of any other soil object."""
-    return getattr(soil, "_" + method, None) or getattr(soil, method)
+    method checks its arguments), given the numerical settings ``quadrature`` where they are
+    not None; else the public method of any other soil object."""
+    kernel = getattr(soil, "_" + method, None)
+    if kernel is None:
+        return getattr(soil, method)
+    if quadrature is None:
+        return kernel
+    return functools.partial(kernel, quadrature=quadrature)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -134,7 +145,12 @@ def characteristic_wavenumber(stiffness: float, bending_stiffness: float) -> flo
 
 
 def winkler_support(
-    soil: object, *, width: float, bending_stiffness: float, iterations: int = 8
+    soil: object,
+    *,
+    width: float,
+    bending_stiffness: float,
+    iterations: int = 8,
+    quadrature: object = None,
 ) -> WinklerSupport:
     """Fitted Winkler approximation of a continuous soil under a track.
 
@@ -153,8 +169,10 @@ def winkler_support(
         Bending stiffness of the whole track, N·m².
     iterations : int
         Fixed-point iterations.
+    quadrature : railvib.base.numerics.Quadrature, optional
+        The soil's numerical settings (None: its default).
     """
-    winkler_fit = soil_kernel(soil, "winkler_fit")
+    winkler_fit = soil_kernel(soil, "winkler_fit", quadrature)
     wavenumber = 1.0
     for _ in range(iterations):
         stiffness, damping = winkler_fit(width, wavenumber)
@@ -165,7 +183,12 @@ def winkler_support(
 
 @memoize()
 def track_support(
-    soil: object, *, width: float, bending_stiffness: float, kind: SupportKind = "continuous"
+    soil: object,
+    *,
+    width: float,
+    bending_stiffness: float,
+    kind: SupportKind = "continuous",
+    quadrature: object = None,
 ) -> Support:
     """Turn ``soil`` into a support for a track of the given width and bending stiffness.
 
@@ -181,16 +204,24 @@ def track_support(
         Bending stiffness of the whole track, N·m² (for the Winkler fit).
     kind : {"continuous", "winkler"}
         How a soil object supports the track.
+    quadrature : railvib.base.numerics.Quadrature, optional
+        The soil's numerical settings for its strip stiffness and Winkler fit (None: its
+        default; :func:`railvib.engine.sources.resolved_support` gives the case's).
     """
     if isinstance(soil, WinklerSupport | ContinuousSupport | CallableSupport):
         return soil
     if hasattr(soil, "strip_stiffness") and hasattr(soil, "winkler_fit"):
-        winkler = winkler_support(soil, width=width, bending_stiffness=bending_stiffness)
+        winkler = winkler_support(
+            soil, width=width, bending_stiffness=bending_stiffness, quadrature=quadrature
+        )
         if kind == "winkler":
             return winkler
         if kind == "continuous":
             return ContinuousSupport(
-                soil=soil, width=width, reference_stiffness=winkler.reference_stiffness
+                soil=soil,
+                width=width,
+                reference_stiffness=winkler.reference_stiffness,
+                quadrature=quadrature,
             )
         raise ValueError(f"support must be 'continuous' or 'winkler', got {kind!r}")
     if callable(soil):

@@ -12,15 +12,16 @@ from __future__ import annotations
 import numpy as np
 
 from ..base.memo import memoize
+from ..base.numerics import NUMERICS, WavenumberQuadrature
 from ..base.validate import as_frequencies, as_real_array, check_positive
-from ..base.wavenumber import (
-    DEFAULT_QUADRATURE,
-    FREQUENCY_CHUNK,
-    STATIC_QUADRATURE,
-    WavenumberQuadrature,
-)
 from .support import Support, SupportKind, track_support
 from .track import ReducedTrack, Track, chain_response
+
+#: Frequencies evaluated together, to bound the memory of the (frequency × node) arrays.
+FREQUENCY_CHUNK = 32
+#: The default quadratures (:data:`railvib.base.numerics.NUMERICS`): K_T's and the static H_kT's.
+DEFAULT_QUADRATURE = NUMERICS.track
+STATIC_QUADRATURE = NUMERICS.static_track
 
 
 def resolve_support(track: Track, soil: object, support: SupportKind) -> Support:

@@ -106,9 +106,11 @@ def _add_predict_parser(commands) -> None:
     predict.add_argument(
         "--points-per-band",
         type=integer,
-        default=16,
-        help="frequency points per band, in [1, 4096] (default 16; fewer is faster, coarser)",
+        default=None,
+        help="frequency points per band, in [1, 4096] (default 16 x the refinement; fewer is "
+        "faster, coarser)",
     )
+    add_option(predict, "refinement")
     add_option(predict, "unevenness")
     predict.add_argument(
         "--axle-box-acceleration",
@@ -228,8 +230,11 @@ def _predict(args: argparse.Namespace) -> int:
             "scenario": scenario,
             "speed": speed,
             "distance": np.array(distances, dtype=float),
-            "grid": BandGrid(points_per_band=args.points_per_band),
+            "grid": None
+            if args.points_per_band is None
+            else BandGrid(points_per_band=args.points_per_band),
             **case_options(args, ("stiffness_scatter", "method", "realisations", "seed")),
+            **case_options(args, ("refinement",)),
             **case_options(args, ("support", "pulse_filter")),
             **_excitation_options(args),
         }

@@ -13,7 +13,8 @@ the same methods: ``surface_compliance(xi, f)`` (H_zz, m³/N), ``point_load_tran
 ``winkler_fit(width, wavenumber, f_range=(2, 80))`` ((k_W N/m², c_W N·s/m²)); LayeredSoil also
 ``fundamental_mode_velocity(f)``, ``equivalent_velocity(f)`` and
 ``dispersion_approximation(r, f)`` (Fig. A1). Every method takes an optional keyword
-``quadrature=Quadrature(...)`` (numerical settings; :meth:`Quadrature.refined` halves all steps).
+``quadrature=Quadrature(...)`` (numerical settings, declared with all others in
+:mod:`railvib.base.numerics`; :meth:`Quadrature.refined` divides all steps by its factor).
 
 Methods and reached accuracy
 ----------------------------
@@ -83,17 +84,14 @@ Where the model and the paper's words differ
   5: a velocity alone cannot carry the amplification of the slow fundamental mode there.
 """
 
+from ...base.numerics import GRID_QUADRATURE, NUMERICS, GridQuadrature, Quadrature
 from ._cache import TransferCache, transfer_cache
-from ._grid import (
-    GRID_QUADRATURE,
-    GridQuadrature,
-    PointLoadIntegrals,
-    point_load_grid,
-    point_load_integrals,
-)
+from ._grid import PointLoadIntegrals, point_load_grid, point_load_integrals
 from ._points import point_transfer_table
-from ._settings import DEFAULT_QUADRATURE, Quadrature
 from ._soils import HalfSpace, Layer, LayeredSoil
+
+#: The soil's default numerical settings (:data:`railvib.base.numerics.NUMERICS`'s ``soil``).
+DEFAULT_QUADRATURE = NUMERICS.soil
 
 __all__ = [
     "DEFAULT_QUADRATURE",

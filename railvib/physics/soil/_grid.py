@@ -32,72 +32,15 @@ at 5 distances × 197 frequencies (38 ms of CPU, measured on this 2-core machine
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import special
 
-from ...base.validate import as_real_array, check_positive, check_range
+from ...base.numerics import GRID_QUADRATURE, GridQuadrature
+from ...base.validate import as_real_array, check_positive
 from ._hankel import analytic_parts, mapped_grid
 from ._spectral import SpectralModel, taper
-
-
-@dataclass(frozen=True, kw_only=True)
-class GridQuadrature:
-    """Numerical settings of :func:`point_load_grid` (not physics).
-
-    Parameters
-    ----------
-    points_per_width : float
-        Nodes per damping width of a pole: relative step ε = D_min / points_per_width, 1.
-    max_relative_step : float
-        Upper bound of ε, 1.
-    min_relative_step : float
-        Lower bound of ε, 1 (default 0: none). A floor makes the cost independent of the
-        damping, at the price of accuracy where D_min < points_per_width · floor (a cheap
-        model that only steers a search).
-    points_per_period : float
-        Nodes per period of J₀(ξ r_max), 1.
-    truncation : float
-        End of the remainder's taper, truncation · ω / v_S,min (it starts at half of it), 1.
-    layer_cutoff : float
-        The taper ends no lower than layer_cutoff / h_top (the deeper media change H_zz by about
-        e^{−2ξh_top}), 1.
-    group_ratio : float
-        Frequencies within this ratio of a group's lowest share one wavenumber grid, > 1.
-    """
-
-    points_per_width: float = 1.2
-    max_relative_step: float = 0.05
-    min_relative_step: float = 0.0
-    points_per_period: float = 2.5
-    truncation: float = 5.0
-    layer_cutoff: float = 12.0
-    group_ratio: float = 1.25
-
-    def __post_init__(self) -> None:
-        for item in fields(self):
-            if item.name != "min_relative_step":
-                check_positive(item.name, getattr(self, item.name))
-        check_range("max_relative_step", self.max_relative_step, 0.0, 0.1, low_open=True)
-        check_range("min_relative_step", self.min_relative_step, 0.0, self.max_relative_step)
-        check_range("group_ratio", self.group_ratio, 1.0, 4.0, low_open=True)
-
-    def refined(self, factor: float = 2.0) -> GridQuadrature:
-        """All steps divided by ``factor`` and the cut-offs multiplied by it."""
-        factor = check_positive("factor", factor)
-        return replace(
-            self,
-            points_per_width=self.points_per_width * factor,
-            max_relative_step=self.max_relative_step / factor,
-            min_relative_step=self.min_relative_step / factor,
-            points_per_period=self.points_per_period * factor,
-            truncation=self.truncation * factor,
-            layer_cutoff=self.layer_cutoff * factor,
-        )
-
-
-GRID_QUADRATURE = GridQuadrature()
 
 
 @dataclass(frozen=True, eq=False)

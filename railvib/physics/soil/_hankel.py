@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
-from ._settings import Quadrature
+from ...base.numerics import Quadrature
 from ._spectral import Smoothing, SpectralModel, frequency_chunks, tabulate_remainder, taper
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...base.memo import memoize
-from ._settings import Quadrature
+from ...base.numerics import Quadrature
 
 
 @memoize

@@ -8,6 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ...base.numerics import NUMERICS, Quadrature
 from ...base.validate import (
     ArgumentError,
     as_frequencies,
@@ -22,7 +23,6 @@ from ._hankel import point_load_table, remainder_integrands, snapped_radius
 from ._layered import layered_compliance
 from ._materials import _MaterialProperties, _validate_medium
 from ._media import Medium, gamma_from_poisson, rayleigh_velocity_ratio
-from ._settings import DEFAULT_QUADRATURE, Quadrature
 from ._spectral import SpectralModel, slice_medium
 from ._strip import (
     interpolate_table,
@@ -54,7 +54,7 @@ def _unique(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _settings(quadrature: Quadrature | None) -> Quadrature:
     if quadrature is None:
-        return DEFAULT_QUADRATURE
+        return NUMERICS.soil
     if not isinstance(quadrature, Quadrature):
         raise ValueError(f"quadrature must be a Quadrature, got {type(quadrature).__name__}")
     return quadrature

@@ -29,10 +29,11 @@ from ...base.memo import CACHE
 
 
 def _code_version() -> str:
-    """SHA-256 (16 hex digits) over the numpy and scipy versions and the source files of this
-    package, in name order."""
+    """SHA-256 (16 hex digits) over the numpy and scipy versions, the source files of this
+    package, in name order, and :mod:`railvib.base.numerics` (the settings' classes)."""
     digest = hashlib.sha256(f"numpy {np.__version__} scipy {scipy.__version__}".encode())
-    for source in sorted(Path(__file__).parent.glob("*.py")):
+    numerics = Path(__file__).parents[2] / "base" / "numerics.py"  # the settings' classes
+    for source in [*sorted(Path(__file__).parent.glob("*.py")), numerics]:
         digest.update(source.name.encode())
         digest.update(source.read_bytes())
     return digest.hexdigest()[:16]

@@ -45,9 +45,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
+from ...base.numerics import Quadrature
 from ._cache import cache_key, transfer_cache
 from ._kernels import strip_kernels, strip_pole_kernel, strip_pole_kernel_2
-from ._settings import Quadrature
 from ._spectral import SpectralModel, tabulate_remainder
 
 _PAIR_CHUNK = 400_000
