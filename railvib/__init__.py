@@ -17,6 +17,7 @@ from .analyses import assess
 from .analyses.fit import fit_soil
 from .analyses.sweep import SweepResult, sweep
 from .analyses.uncertainty import uncertainty
+from .base.finite import NonFiniteResult
 from .base.memo import cache_info, clear_caches
 from .base.validate import ArgumentError
 
@@ -54,6 +55,7 @@ from .physics.vehicle import Vehicle
 
 __all__ = [
     "ArgumentError",
+    "NonFiniteResult",
     "BandGrid",
     "HalfSpace",
     "IrregularitySpectra",

@@ -13,3 +13,16 @@ def pytest_addoption(parser):
         help="fresh processes of the FMU's two-extraction host case (tests/test_fmu_hosts.py); "
         "20 before an FMU change is called done",
     )
+    parser.addoption(
+        "--property-cases",
+        type=int,
+        default=0,
+        help="cases of the finite-results property test (tests/test_finite.py) drawn over the "
+        "whole public range, refinement up to 4 (default 0: a seeded handful, refinement <= 1)",
+    )
+    parser.addoption(
+        "--property-seed",
+        type=int,
+        default=29,
+        help="seed of the finite-results property test's cases",
+    )

@@ -145,6 +145,22 @@ class Case:
         return np.array(self.distance, dtype=float)
 
     @property
+    def description(self) -> str:
+        """The case in words, for messages (the soil by its exact ``repr``)."""
+        distances = ", ".join(f"{x:g}" for x in self.distance)
+        method = (
+            self.method
+            if self.method == "expectation"
+            else (f"{self.method} ({self.realisations} realisations, seed {self.seed})")
+        )
+        return (
+            f"the case speed {self.speed:g} m/s, stiffness_scatter {self.stiffness_scatter:g}, "
+            f"distance {distances} m, {method}, pulse_filter {self.pulse_filter}, support "
+            f"{self.support_label}, refinement {self.refinement:g}, {self.grid.points_per_band} "
+            f"points per band, track {self.track.name!r}, soil {self.soil!r}"
+        )
+
+    @property
     def support_label(self) -> str:
         """The support as the results' settings name it."""
         return self.support if self.track_soil is self.soil else repr(self.track_soil)

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..base.finite import check_finite
 from ..base.memo import cached
 from ..base.progress import Progress, progress_function
 from ..physics.bands import BandGrid
@@ -277,7 +278,7 @@ def _compute(case: Case, report: Progress) -> Prediction:
         value = np.sqrt(np.maximum(energy, 0.0) / case.reference_time)
         return value[0] if case.scalar else value
 
-    return Prediction(
+    prediction = Prediction(
         band_centres=grid.centres,
         nominal_centres=grid.nominal,
         distance=x[0] if case.scalar else x,
@@ -291,6 +292,24 @@ def _compute(case: Case, report: Progress) -> Prediction:
         dynamic_load_components=dynamic.loads,
         settings=_settings(case),
     )
+    check_prediction(prediction, case)
+    return prediction
+
+
+def check_prediction(prediction: Prediction, case: Case) -> None:
+    """Raise :class:`railvib.base.finite.NonFiniteResult` if a band value of ``prediction`` is
+    NaN or inf, naming the part, the case, the distances and the bands."""
+    axes = (("distance", case.distances, "m"), ("band centre", prediction.band_centres, "Hz"))
+    parts = {
+        name: getattr(prediction, name)
+        for name in ("total", "static", "dynamic", "quasi_static", "scattered", "dynamic_load")
+    }
+    parts.update(
+        (f"dynamic_load_components[{name!r}]", value)
+        for name, value in prediction.dynamic_load_components.items()
+    )
+    for name, value in parts.items():
+        check_finite(f"Prediction.{name}", value, case=case.description, axes=axes)
 
 
 def _settings(case: Case) -> dict:

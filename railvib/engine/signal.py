@@ -99,6 +99,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import fft
 
+from ..base.finite import check_finite
 from ..base.memo import cached
 from ..physics.bands import BandGrid
 from ..physics.irregularity import IrregularitySpectra
@@ -316,6 +317,18 @@ class _Windows:
         return self.start + self.offset / self.fs
 
 
+def _check_signal(case: Case, w: _Windows, time: np.ndarray, **parts: np.ndarray) -> None:
+    """Raise :class:`railvib.base.finite.NonFiniteResult` naming the part, the case and the
+    times (s) where a part of the signal is NaN or inf."""
+    for name, values in parts.items():
+        check_finite(
+            f"PassageSignal.{name}",
+            values,
+            case=case.description,
+            axes=(("time", time[: w.n_window], "s"),),
+        )
+
+
 def _windows(signal: SignalCase) -> _Windows:
     case, fs = signal.case, signal.sampling_rate
     speed, x = case.speed, case.distance[0]
@@ -368,6 +381,12 @@ def _passage(signal: SignalCase) -> PassageSignal:
     # the dynamic loads' tables on the band grid first: no array of the lines exists meanwhile
     dynamic = dynamic_sources(case, grid_transfer(case))
     target = dynamic.band_energy(case.grid, case.vehicle, case.speed)[0]
+    check_finite(
+        "PassageSignal: the dynamic loads' band energy",
+        target,
+        case=case.description,
+        axes=(("band centre", case.grid.centres, "Hz"),),
+    )
     v_static_1, f_source, arrivals = _single_axle_static(case, w, dynamic, rng)
     v_dynamic_1 = np.zeros(w.n_axle)
     v_dynamic_1[w.offset : w.offset + w.n_source] = _single_axle_dynamic(
@@ -396,6 +415,15 @@ def _passage(signal: SignalCase) -> PassageSignal:
 
     time = w.start + np.arange(w.n_out) / w.fs
     time.setflags(write=False)
+    _check_signal(
+        case,
+        w,
+        time,
+        velocity=velocity,
+        acceleration=acceleration,
+        static=static,
+        dynamic=dynamic_part,
+    )
     return PassageSignal(
         time=time,
         velocity=padded(velocity),

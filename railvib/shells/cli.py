@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..base.finite import NonFiniteResult
 from ..base.validate import ArgumentError
 from ..engine.case import check_seed, prediction_case
 from ..engine.options import OPTION
@@ -181,6 +182,9 @@ def main(argv: list[str] | None = None) -> int:
     except ArgumentError as error:
         print(f"railvib: error: {_option_message(error, args)}", file=sys.stderr)
         return 2
+    except NonFiniteResult as error:  # a numerical failure, not the user's input
+        print(f"railvib: error: {error}", file=sys.stderr)
+        return 1
     except ValueError as error:
         print(f"railvib: error: {error}", file=sys.stderr)
         return 2

@@ -15,10 +15,11 @@ from __future__ import annotations
 import inspect
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ...base.finite import check_fields
 from ...base.validate import check_int, check_non_negative
 from ...engine.signal import passage_signal
 from ._criteria import load_criteria
@@ -167,7 +168,7 @@ def passage_assessment(
         "signal": {k: v for k, v in signal_arguments.items() if _plain(v)},
         "guide_values": {p: vars(g) for p, g in guides.items()},
     }
-    return PassageAssessment(
+    assessment = PassageAssessment(
         seeds=np.array(seed_list),
         kb_fmax=per_seed_kb,
         vdb_max=per_seed_vdb,
@@ -180,6 +181,10 @@ def passage_assessment(
         kb_f_median=kb[median_index],
         settings=settings,
     )
+    # no NaN or inf to a user (the signals were checked when made)
+    what = f"the assessment of seeds {seed_list} of the passage {settings['signal']}"
+    check_fields("PassageAssessment", replace(assessment, settings=None), case=what)
+    return assessment
 
 
 def _check_signal_arguments(signal_arguments: dict) -> None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ...base.finite import check_fields, check_finite
 from ...base.progress import progress_function
 from ...base.validate import check_int, check_positive, check_range
 from ...io.transfer_data import DispersionData, TransferData
@@ -247,9 +248,19 @@ def fit_soil(
         steer=np.unique(data.frequency[steer_rows]).size,
         delta=delta_chi2(free),
     )
-    return FitResult(
+    fitted = FitResult(
         **result, evaluations=evaluator.count, method=method, seconds=time.perf_counter() - started
     )
+    # no NaN or inf reaches a user (the measured data were checked when read)
+    what = f"the fit of {layers} layer(s) to {data.source or 'the given transfer functions'}"
+    check_finite(
+        "FitResult.model_level",
+        fitted.model_level,
+        case=what,
+        axes=(("frequency", data.frequency, "Hz"),),
+    )
+    check_fields("FitResult", replace(fitted, data=None, model_level=None), case=what)
+    return fitted
 
 
 class _nothing:

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...base.finite import check_fields
 from ...base.validate import check_int
 from ...physics.bands import BandGrid
 from ..cluster import check_engine, progress_reporter
@@ -222,6 +223,8 @@ def uncertainty(
     ran = _samples.run(items, settings, workers, scheduler, report)
     values, failures = _collect(spec, samples, rows, ran["outcomes"])
     summary = _summarise(spec, samples, seed, matrix, rows, values, failures)
+    what = f"the uncertainty run of {spec.scenario!r} ({samples} samples, seed {seed})"
+    check_fields("UncertaintyResult.summary", summary, case=what)  # no NaN or inf to a user
     return UncertaintyResult(
         spec=spec,
         samples=samples,
