@@ -242,3 +242,30 @@ def test_moving_load_transfer_is_the_track_fourier_transform_of_the_point_load()
     spatial = 2.0 * np.sum((weights * window)[:, None] * transfer * np.cos(xi * y[:, None]), 0)
     model = _moving(soil, np.array([x]), f, speed)[0] * speed
     np.testing.assert_allclose(model, spatial, rtol=2e-3)
+
+
+def test_the_filter_variance_does_not_cancel_where_the_filter_hardly_varies():
+    """σ² = E|H_F − μ|² directly: at 1 Hz the track filter of site W at 160 km/h is 1 − 1e-5 and
+    its variance over the random support 2.4e-12, which E|H_F|² − |μ|² gave to 3.5e-4 only
+    (cancellation). Against the same quadrature of the deviations in extended precision (the
+    filter's values from the same function), to 1e-9."""
+    import railvib
+    from railvib.physics.pulses import _filter_statistics
+    from railvib.physics.track_response import support_filter
+
+    scenario = railvib.load_scenario("site_w")
+
+    def h(f, scale):
+        return support_filter(
+            scenario.track, scenario.soil, f, SPEED, support_scale=scale, support="winkler"
+        )
+
+    f = np.geomspace(0.9, 5.0, 12)
+    _, variance = _filter_statistics(h, f, 0.5, 48)
+    r, w = np.polynomial.legendre.leggauss(48)
+    values = h(f[None, :], (1.0 + 0.5 * r)[:, None]).astype(np.clongdouble)
+    weights = 0.5 * w.astype(np.longdouble)
+    mean = weights @ values
+    exact = weights @ np.abs(values - mean) ** 2
+    np.testing.assert_allclose(variance, exact.astype(float), rtol=1e-9)
+    assert np.max(np.abs(values[:, 0] - 1.0)) < 1e-3  # the regime where the difference cancels

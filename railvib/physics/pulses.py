@@ -36,7 +36,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import special
-from scipy.interpolate import CubicSpline
 
 from ..base.memo import memoize
 from ..base.numerics import NUMERICS
@@ -182,8 +181,9 @@ def _statistics_at(filter_function, f, scales, weights):
     """Mean and variance of H_F(f; scale) over the quadrature's ``scales`` and ``weights``."""
     values = filter_function(f[None, :], scales[:, None])
     mean = weights @ values
-    second = weights @ np.abs(values) ** 2
-    return mean, np.maximum(second - np.abs(mean) ** 2, 0.0)
+    # E|H − μ|², not E|H|² − |μ|²: where H_F hardly varies with the support (low frequencies,
+    # H_F ≈ 1) the difference of the two would cancel to round-off
+    return mean, weights @ np.abs(values - mean[None, :]) ** 2
 
 
 #: Frequencies per chunk of :func:`filter_statistics` (a long window's lines).
@@ -414,7 +414,11 @@ class LogFrequencyFilter:
         """The nodes from ``f_low`` to ``f_high`` at most ``ratio`` apart (at least 4)."""
         return max(4, int(np.ceil(np.log(f_high / f_low) / np.log(ratio))) + 1)
 
-    def _spline(self, values: np.ndarray) -> CubicSpline:
+    def _spline(self, values: np.ndarray):
+        # deferred: scipy.interpolate (and the scipy.optimize it imports) only for a slow
+        # passage's long window, not at the start of every process
+        from scipy.interpolate import CubicSpline
+
         return CubicSpline(np.log(self.nodes), values, axis=0)
 
     def statistics(self, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
