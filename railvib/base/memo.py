@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import hashlib
 import threading
 import zipfile
 from collections import OrderedDict
@@ -262,11 +263,15 @@ def _key(value: Any) -> Any:
     return value
 
 
-def memoize(function: Callable | None = None) -> Callable:
+def memoize(function: Callable | None = None, *, kind: str | None = None) -> Callable:
     """Decorator: keep a function's results in :data:`CACHE`, keyed by its arguments.
 
     Arguments must be hashable or arrays (by dtype, shape and bytes); a call with another
-    argument is computed and not cached.
+    argument is computed and not cached. With ``kind``, the key is the string
+    ``"<kind>-<digest>"`` of the function's name and its arguments (arrays by dtype, shape and
+    bytes, everything else by its ``repr``: frozen dataclasses and floats exactly): equal in
+    every process, so that an array result can be saved with the soil's tables
+    (:meth:`Cache.save`) and loaded by another process.
     """
 
     def decorate(function: Callable) -> Callable:
@@ -283,11 +288,35 @@ def memoize(function: Callable | None = None) -> Callable:
                 hash(key)
             except TypeError:
                 return function(*args, **kwargs)
+            if kind is not None:
+                parts = (name, *args, *sorted(kwargs.items()))
+                stable = stable_key(kind, *parts, refuse_addresses=True)
+                key = key if stable is None else stable
             return CACHE.get_or_compute(key, lambda: function(*args, **kwargs))
 
         return cached_call
 
     return decorate(function) if function is not None else decorate
+
+
+def stable_key(kind: str, *parts: object, refuse_addresses: bool = False) -> str | None:
+    """``"<kind>-<digest>"``: SHA-256 over ``kind`` and the parts (arrays by dtype, shape and
+    bytes, anything else by its ``repr``), the same in every process for equal parts. With
+    ``refuse_addresses``, None if a part's ``repr`` names a memory address (a function: not the
+    same in another process, and another function may get its address later)."""
+    digest = hashlib.sha256(kind.encode())
+    for part in parts:
+        if isinstance(part, np.ndarray):
+            array = np.ascontiguousarray(part)
+            digest.update(f"{array.dtype.str}{array.shape}".encode())
+            digest.update(array.tobytes())
+        else:
+            text = repr(part)
+            if refuse_addresses and " at 0x" in text:
+                return None
+            digest.update(text.encode())
+        digest.update(b"|")
+    return f"{kind}-{digest.hexdigest()[:40]}"
 
 
 def cached(kind: str, case: Hashable, compute: Callable[[], Any]) -> Any:

@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..base.numerics import NUMERICS, Numerics
 from ..physics.bands import BandGrid
@@ -207,6 +206,9 @@ def _transfer_on_lines(soil: object, x: np.ndarray, f: np.ndarray, points, numer
     count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
     nodes = np.linspace(f[0], f[-1], count)
     table = point_transfer_table(soil, x, nodes, points, quadrature)
+    # deferred: scipy.interpolate (and scipy.optimize) only for a slow passage's fine lines
+    from scipy.interpolate import CubicSpline
+
     spline = CubicSpline(nodes, table, axis=-1)
     return lambda part: spline(f[part])
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
@@ -124,7 +124,8 @@ def soil_kernel(soil: object, method: str, quadrature: object = None) -> Callabl
 class CallableSupport:
     """Any user-supplied soil stiffness k_S(ω, ξ) in N/m² (ω in rad/s, ξ in rad/m)."""
 
-    function: Callable[[np.ndarray, np.ndarray], np.ndarray] = field(compare=False)
+    # compared (and hashed) by identity: two functions are two supports, whatever their values
+    function: Callable[[np.ndarray, np.ndarray], np.ndarray]
     reference_stiffness: float
 
     def __call__(self, omega: np.ndarray, xi: np.ndarray) -> np.ndarray:

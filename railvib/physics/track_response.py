@@ -19,8 +19,10 @@ from .track import ReducedTrack, Track, chain_response
 
 #: Frequencies evaluated together, to bound the memory of the (frequency × node) arrays.
 FREQUENCY_CHUNK = 32
-#: The default quadratures (:data:`railvib.base.numerics.NUMERICS`): K_T's and the static H_kT's.
-DEFAULT_QUADRATURE = NUMERICS.track
+#: The default quadratures of the functions below (:data:`railvib.base.numerics.NUMERICS`):
+#: K_T's that resolves a weakly damped support too (``explicit_track``; the engine takes the
+#: coarser ``track`` for a track on a soil, damped by radiation), and the static H_kT's.
+DEFAULT_QUADRATURE = NUMERICS.explicit_track
 STATIC_QUADRATURE = NUMERICS.static_track
 
 
@@ -101,7 +103,7 @@ def track_compliance(
     return _track_compliance(track, soil, as_frequencies(f), support, quadrature)
 
 
-@memoize()
+@memoize(kind="track_compliance")  # a string key: the scenario tables hold it
 def _track_compliance(
     track: Track,
     soil: object,

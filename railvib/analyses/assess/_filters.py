@@ -67,7 +67,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from ...base.validate import as_real_array, check_range
 
@@ -122,11 +121,19 @@ def _velocity(velocity: object) -> np.ndarray:
     return v
 
 
+def _signal():
+    """scipy.signal, imported at its first use: with the scipy.stats it imports, it is the
+    heaviest import of railvib, and a prediction (an FMU's first step) needs no filter."""
+    from scipy import signal  # deferred: the start of a process that filters nothing
+
+    return signal
+
+
 def _weighting_sos(sampling_rate: float, corner: float, band: tuple[float, float]) -> np.ndarray:
     """Second-order sections: band-limit high-pass, low-pass, first-order high-pass at corner."""
-    high = signal.butter(2, band[0], "highpass", fs=sampling_rate, output="sos")
-    low = signal.butter(2, band[1], "lowpass", fs=sampling_rate, output="sos")
-    weight = signal.butter(1, corner, "highpass", fs=sampling_rate, output="sos")
+    high = _signal().butter(2, band[0], "highpass", fs=sampling_rate, output="sos")
+    low = _signal().butter(2, band[1], "lowpass", fs=sampling_rate, output="sos")
+    weight = _signal().butter(1, corner, "highpass", fs=sampling_rate, output="sos")
     return np.vstack([high, low, weight])
 
 
@@ -154,9 +161,9 @@ def _running_mean_square(x2: np.ndarray, a: float, m0: np.ndarray | None = None)
     """m[n] = a m[n-1] + (1-a) x2[n] along the last axis; returns (m, last m)."""
     zi = None if m0 is None else (a * np.asarray(m0, dtype=float))[..., None]
     if zi is None:
-        m = signal.lfilter([1.0 - a], [1.0, -a], x2, axis=-1)
+        m = _signal().lfilter([1.0 - a], [1.0, -a], x2, axis=-1)
     else:
-        m, _ = signal.lfilter([1.0 - a], [1.0, -a], x2, axis=-1, zi=zi)
+        m, _ = _signal().lfilter([1.0 - a], [1.0, -a], x2, axis=-1, zi=zi)
     return m
 
 
@@ -178,7 +185,7 @@ def kb_f(velocity: object, sampling_rate: float) -> np.ndarray:
     """
     v = _velocity(velocity)
     fs = _check_rate(sampling_rate)
-    weighted = signal.sosfilt(_weighting_sos(fs, KB_CORNER, KB_BAND), v, axis=-1)
+    weighted = _signal().sosfilt(_weighting_sos(fs, KB_CORNER, KB_BAND), v, axis=-1)
     m = _running_mean_square((weighted / KB_REFERENCE) ** 2, _lag(fs, KB_TIME_CONSTANT))
     return np.sqrt(np.maximum(m, 0.0))
 
@@ -241,7 +248,7 @@ def v_w(velocity: object, sampling_rate: float) -> np.ndarray:
     """
     v = _velocity(velocity)
     fs = _check_rate(sampling_rate)
-    weighted = signal.sosfilt(_weighting_sos(fs, WM_CORNER, WM_BAND), v, axis=-1)
+    weighted = _signal().sosfilt(_weighting_sos(fs, WM_CORNER, WM_BAND), v, axis=-1)
     m = _running_mean_square(weighted**2, _lag(fs, WM_TIME_CONSTANT))
     return np.sqrt(np.maximum(m, 0.0))
 
@@ -339,7 +346,7 @@ class KBFRunning:
             raise ValueError(f"samples must be a scalar or 1-D, got shape {x.shape}")
         if x.size <= self.SMALL_CHUNK:  # a Python loop beats sosfilt's call overhead
             return np.array([self._step(float(value)) for value in x])
-        weighted, self._zi = signal.sosfilt(self._sos, x, zi=self._zi)
+        weighted, self._zi = _signal().sosfilt(self._sos, x, zi=self._zi)
         m = _running_mean_square((weighted / KB_REFERENCE) ** 2, self._a, self._mean_square)
         self._mean_square = float(m[-1])
         values = np.sqrt(np.maximum(m, 0.0))

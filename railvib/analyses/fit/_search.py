@@ -15,7 +15,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize, stats
 
 from ._misfit import Problem, evaluate_scores
 
@@ -99,6 +98,8 @@ def global_search(
             callback.generation += 1
 
         callback.generation = 1
+        from scipy import optimize  # deferred: an FMU's start imports this module, fits nothing
+
         result = optimize.differential_evolution(
             _unused,  # every call goes through the workers map below
             bounds=[(0.0, 1.0)] * dimension,
@@ -167,6 +168,8 @@ def polish(problem: Problem, evaluator: Evaluator, starts: list[np.ndarray]) -> 
     def jacobian(u):
         return _jacobian(problem, evaluator, np.asarray(u), residuals(u), record)
 
+    from scipy import optimize  # deferred: an FMU's start imports this module, fits nothing
+
     result = optimize.least_squares(
         residuals,
         start,
@@ -189,6 +192,8 @@ def polish(problem: Problem, evaluator: Evaluator, starts: list[np.ndarray]) -> 
 
 def delta_chi2(parameters: int, level: float = 0.90) -> float:
     """Δχ² of the joint ``level`` region of ``parameters`` free parameters."""
+    from scipy import stats  # deferred: an FMU's start imports this module, fits nothing
+
     return float(stats.chi2.ppf(level, parameters))
 
 

@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 from ...base.validate import ArgumentError
 from ...engine.case import check_speed, prediction_case
@@ -105,6 +104,8 @@ class Distribution:
             return np.full(np.shape(u), float(p["value"]))
         if self.kind == "uniform":
             return p["low"] + (p["high"] - p["low"]) * np.asarray(u)
+        from scipy import stats  # deferred: an FMU's start imports this module, draws nothing
+
         if self.kind == "normal":
             return stats.norm.ppf(u, loc=p["mean"], scale=p["std"])
         sigma = math.sqrt(math.log1p(p["cov"] ** 2))

@@ -12,28 +12,14 @@ loading (``transfer_cache.save``/``load``, ``.npz``) meaningful.
 
 from __future__ import annotations
 
-import hashlib
-
-import numpy as np
-
-from ...base.memo import CACHE, Cache
+from ...base.memo import CACHE, Cache, stable_key
 from ._store import CODE_VERSION
 
 
 def cache_key(kind: str, *parts: object) -> str:
-    """A stable key: SHA-256 over ``kind``, the soil code's version and the parts (arrays by
-    dtype, shape and bytes)."""
-    digest = hashlib.sha256(kind.encode())
-    digest.update(CODE_VERSION.encode())
-    for part in parts:
-        if isinstance(part, np.ndarray):
-            array = np.ascontiguousarray(part)
-            digest.update(f"{array.dtype.str}{array.shape}".encode())
-            digest.update(array.tobytes())
-        else:
-            digest.update(repr(part).encode())
-        digest.update(b"|")
-    return f"{kind}-{digest.hexdigest()[:40]}"
+    """A stable key (:func:`railvib.base.memo.stable_key`) of ``kind``, the soil code's version
+    and the parts (arrays by dtype, shape and bytes)."""
+    return stable_key(kind, CODE_VERSION, *parts)
 
 
 TransferCache = Cache

@@ -9,10 +9,10 @@ undamped medium, Im ν ≥ 0 (exp(−νz) = exp(−i|ν|z): energy travels downw
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import optimize
 
 
 class Medium(NamedTuple):
@@ -86,14 +86,19 @@ def vertical_wavenumber(xi2: np.ndarray, k2: np.ndarray) -> np.ndarray:
 def rayleigh_velocity_ratio(poisson_ratio: float) -> float:
     """v_R/v_S of an undamped half-space: the root in (0, 1) of the Rayleigh equation.
 
-    (2 − η²)² = 4 sqrt(1 − γη²) sqrt(1 − η²), η = v_R/v_S; the left-hand side minus the right
-    is negative on (0, η_R) and 1 at η = 1, and η_R > 0.87 for 0 ≤ ν < 0.5, so Brent's method
-    on [0.5, 1] finds it to round-off.
+    (2 − η²)² = 4 sqrt(1 − γη²) sqrt(1 − η²), η = v_R/v_S, squared and divided by η²: the
+    cubic x³ − 8x² + 8(3 − 2γ)x − 16(1 − γ) = 0 in x = η², which is −16(1 − γ) < 0 at x = 0 and
+    1 at x = 1 and has one root in (0, 1) for 0 ≤ ν < 0.5 (its others, real for small ν, lie
+    above 1: for ν = 0 the roots are 3 − √5, 2 and 3 + √5). The root from numpy's companion
+    matrix is polished by Newton steps on the cubic to round-off (numpy only: no root finder
+    to import at the start of a process).
     """
     gamma = gamma_from_poisson(poisson_ratio)
-
-    def rayleigh(eta: float) -> float:
-        e2 = eta * eta
-        return (2.0 - e2) ** 2 - 4.0 * np.sqrt(1.0 - gamma * e2) * np.sqrt(1.0 - e2)
-
-    return float(optimize.brentq(rayleigh, 0.5, 1.0, xtol=1e-15, rtol=1e-15))
+    coefficients = np.array([1.0, -8.0, 8.0 * (3.0 - 2.0 * gamma), -16.0 * (1.0 - gamma)])
+    roots = np.roots(coefficients)
+    real = roots.real[(np.abs(roots.imag) < 1e-9) & (roots.real > 0.0) & (roots.real < 1.0)]
+    x = float(real[0])
+    derivative = np.polyder(coefficients)
+    for _ in range(3):
+        x -= float(np.polyval(coefficients, x) / np.polyval(derivative, x))
+    return math.sqrt(x)

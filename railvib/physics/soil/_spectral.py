@@ -25,8 +25,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import sparse
 
+from ...base.interpolation import geometric_lagrange
 from ._media import Medium
 
 ComplianceFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -281,7 +281,7 @@ def tabulate_remainder(
     if grid_row.size:
         coarse = np.zeros((grid.size, keep.size), dtype=complex)
         coarse[grid_row, grid_column] = flat[node_row.size :]
-        interpolated = _log_interpolation_matrix(grid, nodes, smoothing.points) @ coarse
+        interpolated = geometric_lagrange(grid, nodes, smoothing.points) @ coarse
         rows, columns = smooth
         values[rows, keep[columns]] = interpolated[rows, columns]
     # the taper is 1 below half of the smallest cut-off and the values 0 beyond each cut-off
@@ -484,36 +484,6 @@ def _smooth_grid(nodes: np.ndarray, low: float, smoothing: Smoothing) -> np.ndar
     high = nodes[-1] * margin
     count = int(np.ceil(np.log(high / low) / np.log1p(smoothing.step))) + 1
     return np.geomspace(low, high, max(count, smoothing.points))
-
-
-def _log_interpolation_matrix(
-    grid: np.ndarray, x: np.ndarray, points: int = 4
-) -> sparse.csr_matrix:
-    """Sparse (len(x), len(grid)) matrix of Lagrange interpolation of ``points`` nodes in ln ξ on
-    the geometric ``grid`` (uniform in ln ξ): the weights from each point's stencil position."""
-    step = np.log(grid[1] / grid[0])
-    position = np.log(np.clip(x, grid[0], grid[-1]) / grid[0]) / step
-    start = np.clip(np.floor(position).astype(int) - (points // 2 - 1), 0, grid.size - points)
-    u = position - start
-    if points == 4:
-        weights = np.stack(
-            (
-                -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
-                u * (u - 2.0) * (u - 3.0) / 2.0,
-                -u * (u - 1.0) * (u - 3.0) / 2.0,
-                u * (u - 1.0) * (u - 2.0) / 6.0,
-            ),
-            axis=1,
-        )
-    else:
-        weights = np.ones((x.size, points))
-        for k in range(points):
-            for m in range(points):
-                if m != k:
-                    weights[:, k] *= (u - m) / (k - m)
-    columns = start[:, None] + np.arange(points)[None, :]
-    rows = np.repeat(np.arange(x.size), points)
-    return sparse.csr_matrix((weights.ravel(), (rows, columns.ravel())), shape=(x.size, grid.size))
 
 
 def _flat_remainder(model, xi: np.ndarray, index: np.ndarray, weighted: bool) -> np.ndarray:

@@ -3,7 +3,7 @@
 The soil's expensive results (strip tables, point-load tables, mode velocities) live in
 railvib's one cache under content keys (:func:`railvib.physics.soil._cache.cache_key`): the kind of
 result, the soil, the quadrature settings, the input arrays and :data:`CODE_VERSION`, a digest
-of the source of :mod:`railvib.physics.soil` and of the numpy and scipy versions.
+of the source of :mod:`railvib.physics` and of the numpy and scipy versions.
 :func:`save_tables`
 writes those tables to an ``.npz`` file; :func:`load_tables` adds a file's tables to the cache
 if it was written by the same soil code (else nothing: a stale file is never used, the tables
@@ -29,12 +29,15 @@ from ...base.memo import CACHE
 
 
 def _code_version() -> str:
-    """SHA-256 (16 hex digits) over the numpy and scipy versions, the source files of this
-    package, in name order, and :mod:`railvib.base.numerics` (the settings' classes)."""
+    """SHA-256 (16 hex digits) over the numpy and scipy versions and the source files of
+    :mod:`railvib.physics` (the soil, and the track whose K_T the tables hold too) and of the
+    numerical settings and interpolation of :mod:`railvib.base`, in name order."""
     digest = hashlib.sha256(f"numpy {np.__version__} scipy {scipy.__version__}".encode())
-    numerics = Path(__file__).parents[2] / "base" / "numerics.py"  # the settings' classes
-    for source in [*sorted(Path(__file__).parent.glob("*.py")), numerics]:
-        digest.update(source.name.encode())
+    root = Path(__file__).parents[2]
+    sources = sorted((root / "physics").rglob("*.py"))
+    sources += [root / "base" / "numerics.py", root / "base" / "interpolation.py"]
+    for source in sources:
+        digest.update(source.relative_to(root).as_posix().encode())
         digest.update(source.read_bytes())
     return digest.hexdigest()[:16]
 
@@ -42,10 +45,17 @@ def _code_version() -> str:
 #: Digest of the soil code: part of every table key and of every table file.
 CODE_VERSION = _code_version()
 
-#: The kinds of soil results a table file holds: what a prediction needs from the soil and is
+#: The kinds of results a table file holds: what a prediction needs from the soil (and the
+#: track's K_T on it, :func:`railvib.physics.track_response.track_compliance`) and is
 #: expensive to compute (the strip's quadrature matrices and per-frequency parts are only steps
 #: towards the strip tables).
-TABLE_KINDS = ("strip_table", "point_load", "fundamental_mode", "dispersion")
+TABLE_KINDS = (
+    "strip_table",
+    "point_load",
+    "fundamental_mode",
+    "dispersion",
+    "track_compliance",
+)
 
 
 def save_tables(path: str | Path) -> Path:
