@@ -26,3 +26,15 @@ def pytest_addoption(parser):
         default=29,
         help="seed of the finite-results property test's cases",
     )
+    parser.addoption(
+        "--contract",
+        action="store_true",
+        default=False,
+        help="the full accuracy contract (tests/test_contract.py): six soils, every band, "
+        "against refinement 8 (about an hour, 2-3 GB per soil)",
+    )
+    parser.addoption(
+        "--contract-record",
+        default=None,
+        help="append the contract's figures (JSON lines) to this file",
+    )

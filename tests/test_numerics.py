@@ -28,7 +28,7 @@ def test_refinement_one_is_the_default_settings_and_every_setting_scales():
     assert fine.moving_load_panels == tuple(2 * p for p in NUMERICS.moving_load_panels)
     # the smallest public refinement keeps every count usable
     coarse = numerics(0.25)
-    assert coarse.points_per_band == 4 and coarse.track_points_per_band == 2
+    assert coarse.points_per_band == 4 and coarse.track_points_per_band == 4
     assert min(coarse.moving_load_panels) >= 1 and coarse.filter_nodes >= 4
 
 
@@ -79,3 +79,23 @@ def test_the_reference_refinement_is_reached_through_the_case_only():
     with pytest.raises(railvib.ArgumentError):
         prediction_case({**CASE, "refinement": 8.0})
     assert callable(predict_case)
+
+
+def test_a_prediction_imports_no_filter_fit_draw_or_spline_package(tmp_path):
+    """An FMU's first step needs numpy, scipy.special, sparse and fft: scipy.signal (with the
+    scipy.stats it imports), optimize and interpolate are imported only where railvib filters,
+    fits, draws or splines (a quarter of a fresh process's import time)."""
+    import subprocess
+    import sys
+
+    script = (
+        "import sys, railvib\n"
+        "railvib.predict(scenario='standard', speed=30.0, distance=10.0, support='winkler',"
+        " grid=railvib.BandGrid(points_per_band=2))\n"
+        "heavy = ('scipy.signal', 'scipy.stats', 'scipy.optimize', 'scipy.interpolate')\n"
+        "print([name for name in heavy if name in sys.modules])\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path, check=True
+    )
+    assert run.stdout.strip() == "[]", run.stdout

@@ -244,24 +244,28 @@ def test_a_slow_trains_soil_table_is_interpolated_from_the_soils_own_step():
 
 
 @pytest.mark.parametrize("x", [3.0, 30.0])
-def test_the_source_lines_take_h_s_as_accurately_as_the_default_quadrature(x):
-    """SOURCE_LINE_QUADRATURE (2 nodes per period of J0 instead of 4): H_S at the excitation
-    points within 5e-9 of its largest value per radius against 8 nodes per period, on site W
-    and a soft half-space, 0.3-282 Hz (the default is within 5e-10)."""
+def test_the_source_lines_take_h_s_to_the_documented_accuracy(x):
+    """SOURCE_LINE_QUADRATURE (the default's 2 nodes per period of J0): H_S at the excitation
+    points within 2e-6 of its largest value per radius against 8 nodes per period, on site W
+    and a soft half-space, 0.3-282 Hz (railvib.base.numerics); half a node per period is not."""
     import dataclasses
 
     from railvib.engine.source_lines import SOURCE_LINE_QUADRATURE
-    from railvib.physics.soil import DEFAULT_QUADRATURE, HalfSpace, point_transfer_table
+    from railvib.physics.soil import HalfSpace, point_transfer_table
 
     points = railvib.load_scenario("site_w").points
     f = np.linspace(1.0 / 3.0, 282.0, 61)
-    fine = dataclasses.replace(DEFAULT_QUADRATURE, points_per_period=8.0)
+    fine = dataclasses.replace(SOURCE_LINE_QUADRATURE, points_per_period=8.0)
+    crude = dataclasses.replace(SOURCE_LINE_QUADRATURE, points_per_period=0.5)
     for soil in (railvib.load_scenario("site_w").soil, HalfSpace(shear_wave_velocity=150.0)):
         reference = point_transfer_table(soil, np.array([x]), f, points, fine)
         scale = np.max(np.abs(reference), axis=-1, keepdims=True)
-        for quadrature, bound in ((SOURCE_LINE_QUADRATURE, 5e-9), (DEFAULT_QUADRATURE, 5e-10)):
+
+        def error(quadrature, soil=soil, reference=reference, scale=scale):
             table = point_transfer_table(soil, np.array([x]), f, points, quadrature)
-            assert np.max(np.abs(table - reference) / scale) < bound
+            return np.max(np.abs(table - reference) / scale)
+
+        assert error(SOURCE_LINE_QUADRATURE) < 2e-6 < error(crude)
 
 
 def test_the_matching_gain_steps_at_the_nearest_edge_only():

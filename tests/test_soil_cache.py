@@ -147,3 +147,26 @@ def test_results_are_writable_copies():
     transfer = soil.point_load_transfer(np.array([3.0, 4.0]), 10.0)
     transfer[:] = 0.0
     assert np.all(soil.point_load_transfer(np.array([3.0, 4.0]), 10.0) != 0.0)
+
+
+def test_the_tables_hold_the_tracks_compliance_on_the_soil(tmp_path):
+    """K_T on a continuous soil (the costliest part of a first prediction) is cached under a
+    stable string key, so a table file holds it and another process takes it from there."""
+    import railvib
+    from railvib.physics.soil._store import load_tables, save_tables
+    from railvib.physics.track_response import _track_compliance
+
+    soil = HalfSpace(shear_wave_velocity=180.0)
+    track = railvib.ballast_track()
+    f = np.geomspace(2.0, 200.0, 20)
+    transfer_cache.clear()
+    value = _track_compliance(track, soil, f)
+    assert any(
+        k.startswith("track_compliance-") for k in transfer_cache._entries if isinstance(k, str)
+    )
+    path = save_tables(tmp_path / "tables.npz")
+    transfer_cache.clear()
+    assert load_tables(path) > 0
+    misses = transfer_cache.misses
+    assert np.array_equal(_track_compliance(track, soil, f), value)
+    assert transfer_cache.misses == misses  # from the file, not computed

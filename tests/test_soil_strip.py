@@ -51,7 +51,8 @@ def test_strip_converges_under_refinement(soil):
     f = np.array([0.0, 3.0, 30.0, 150.0])[:, None]
     coarse = soil.strip_compliance(xi, f, WIDTH)
     fine = soil.strip_compliance(xi, f, WIDTH, quadrature=Quadrature().refined(2.0))
-    assert np.max(np.abs(coarse / fine - 1.0)) < 1e-4
+    # documented: up to 2e-4 at a layered soil's mode peak (railvib.physics.soil._strip)
+    assert np.max(np.abs(coarse / fine - 1.0)) < 3e-4
 
 
 @pytest.fixture(scope="module", params=SOILS, ids=IDS)

@@ -9,25 +9,57 @@ and cut-off multiplied by it. The converged reference of the accuracy contract i
 
 The settings at refinement 1 (:data:`NUMERICS`), and what each is accurate to
 -----------------------------------------------------------------------------
-- ``soil`` (:class:`Quadrature`): the wavenumber integrals of the soil, H_S (point load,
-  :mod:`railvib.physics.soil._hankel`) and H_SS (strip, :mod:`railvib.physics.soil._strip`).
-- ``source_lines``: H_S on a passage signal's source lines (:mod:`railvib.engine.source_lines`):
-  ``soil`` with 2 nodes per period of J₀(ξ r_max) instead of 4.
-- ``line_nodes_per_period``: a slow passage's H_S is computed on a frequency step of
-  1/(this · τ_max) and interpolated by a spline in f (τ_max the longest travel time).
-- ``track`` and ``static_track`` (:class:`WavenumberQuadrature`): the track's wavenumber
-  integrals (formula 4: K_T; formula 15: H_kT), :mod:`railvib.physics.track_response`.
-- ``moving_load_panels``: the panel counts of the moving-load integral
-  (:func:`railvib.physics.pulses.moving_load_transfer`), the last at ξ x = 60.
-- ``filter_nodes``: Gauss–Legendre nodes of the axle-pulse filter's mean and variance over the
-  random support (:func:`railvib.physics.pulses.filter_statistics`);
-  ``filter_table_nodes``: its table over rand for the stochastic simulation and the signal.
-- ``points_per_band`` (:class:`railvib.physics.bands.BandGrid`): the frequency grid of every
-  spectrum; the train's axle-sequence spectrum is integrated exactly against the linear
-  interpolant between its nodes. ``track_points_per_band``: K_T on a coarser grid, interpolated.
+Each figure is the setting's own error, measured with everything else fixed (tests and
+benchmarks named); the contract below is what they give together in the band values.
 
-Accuracy of the defaults against refinement 8 (the band values of ``predict``, every part):
-see "The contract" below.
+- ``soil`` (:class:`Quadrature`: 2 nodes per damping width of a pole in H_S (relative step at
+  most 1.5 %), 2 per period of J₀(ξ r_max), cut-off 12 ω/v_S,min; 3 per width in the strip
+  integral (at most 1 %); strip tables 4 per width where poles lie (2 on a half-space), 4 %
+  elsewhere): H_S changes by at most 1e-5 (median 2e-7) when every step is halved (3–50 m,
+  1–250 Hz, site W and a 200 m/s half-space); H_SS by at most 2e-4 at a layered soil's mode
+  peak (site W, 150 Hz; 1e-4 on a half-space), its table interpolation is within 1.8e-4
+  (half-space) and 6e-5 (site W) of direct evaluation (tests/test_soil.py,
+  tests/test_soil_strip.py). The cut-off is the one setting that must not be coarser: at 6
+  ω/v_S,min the bands move by 1.6e-4.
+- ``source_lines``: the same settings for H_S on a passage signal's source lines
+  (:mod:`railvib.engine.source_lines`): within 2e-6 of its largest value against 8 nodes per
+  period (tests/test_signal.py).
+- ``line_nodes_per_period`` (16): a slow passage's H_S is computed on a frequency step of
+  1/(16 τ_max) and interpolated by a spline in f (τ_max the longest travel time): at 10 m/s the
+  signal within 6e-6 rms, at 1 m/s 1.2e-6 (:func:`railvib.engine.source_lines.source_transfer`).
+- ``track`` (:class:`WavenumberQuadrature`, panels of 0.04 ξ_c, 12 tail nodes: about 1 600
+  nodes per frequency): K_T of a track on a soil (its strip stiffness or its fitted Winkler
+  support, both damped by radiation: no sharp peak in ξ); on a Winkler support of damping
+  2e4 N s/m² (loss factor about 0.1) within 2e-9 of the residue solution, but 10 % off at 2e3
+  (loss factor 0.01). ``explicit_track`` (panels of 0.01 ξ_c, 48 tail nodes: about 6 500
+  nodes): K_T on an explicit support, which may be that weakly damped: 6e-5 there, 1e-15 from
+  loss factor 0.1 (tests/test_track.py; the library's ``track_compliance`` default).
+- ``static_track`` (panels of 0.1 ξ_c): the static, smooth integrand of H_kT (formula 15):
+  the bands do not move when its panels are halved.
+- ``moving_load_panels`` (40, 80, 160, 320 panels of 6 Gauss nodes on ξ_x/ξ in (0, 16), the
+  fewest that keep 12 nodes per period of cos(ξ_x x)): the quasi-static response within 1e-6
+  of a 4× refined rule (:func:`railvib.physics.pulses.moving_load_transfer`); with half the
+  panels the bands where it is nearly evanescent (ξ x near 60) move by 6e-2.
+- ``filter_nodes`` (48): Gauss–Legendre nodes of the axle-pulse filter's mean and variance over
+  the random support (:func:`railvib.physics.pulses.filter_statistics`): 1e-10 against 384;
+  ``filter_table_nodes`` (257): its table over rand for the stochastic simulation and the
+  signal, linear between nodes: 1e-5 (q = 0.5); ``log_filter_ratio`` (1.01): a slow passage's
+  filter spline in log f, within 1e-7.
+- ``points_per_band`` (16, :class:`railvib.physics.bands.BandGrid`): the frequency grid of every
+  spectrum; the train's axle-sequence spectrum is integrated exactly against the linear
+  interpolant between its nodes (the band grid's error: below). ``track_points_per_band``
+  (16): K_T at the grid's own nodes; on a layered soil it is not smooth enough in frequency
+  for fewer (interpolated from 8 points per band: 2e-4 in the one-layer soil's bands; from
+  12: 1.3e-5).
+
+The contract
+------------
+The default bands of ``predict`` against refinement 8 on the same band grid, every part (total,
+static, dynamic, quasi-static, scattered, dynamic load), every band, 3, 10 and 30 m, six soils
+(a half-space, one layer, two layers over a half-space; each soft and stiff; 160 km/h, q = 0.5):
+within 1e-4 relative (0.001 dB), tests/test_contract.py (``--contract``; the measured figures in
+benchmarks/results-contract-2026-12-24.txt and the README's performance table). The band grid's
+own error, 16 against 64 points per band: see the README.
 
 Kept fixed (not scaled): the strip's Gauss points per interval and near intervals, the
 Chebyshev and Lagrange orders of the soil's interpolants (their errors are 1e-8 and below,
@@ -93,14 +125,14 @@ class Quadrature:
         u = sqrt(ξ² − ξ_y²)); further up at most 2, in ξ (:mod:`railvib.physics.soil._strip`).
     """
 
-    points_per_width: float = 3.0
-    max_relative_step: float = 0.01
+    points_per_width: float = 2.0
+    max_relative_step: float = 0.015
     pole_free_damping: float = 0.0075
-    points_per_period: float = 4.0
+    points_per_period: float = 2.0
     truncation: float = 12.0
-    strip_points_per_width: float = 6.0
+    strip_points_per_width: float = 3.0
     strip_max_relative_step: float = 0.01
-    table_points_per_width: float = 6.0
+    table_points_per_width: float = 4.0
     smooth_table_points_per_width: float = 2.0
     table_max_relative_step: float = 0.04
     gauss_points: int = 3
@@ -294,8 +326,9 @@ class Numerics:
         The soil's integrals: predict's, and a passage's on its source lines.
     line_nodes_per_period : float
         Nodes per period of a slow passage's H_S in frequency (its travel time), 1.
-    track, static_track : WavenumberQuadrature
-        The track's integrals: K_T (formula 4) and the static H_kT (formula 15).
+    track, explicit_track, static_track : WavenumberQuadrature
+        The track's integrals: K_T (formula 4) on a soil (radiation-damped) and on an explicit
+        support (which may be weakly damped), and the static H_kT (formula 15).
     moving_load_panels : tuple of int
         The panel counts of the moving-load integral, ascending (the last at ξ x = 60).
     filter_nodes : int
@@ -312,16 +345,17 @@ class Numerics:
 
     refinement: float = 1.0
     soil: Quadrature = Quadrature()
-    source_lines: Quadrature = replace(Quadrature(), points_per_period=2.0)
+    source_lines: Quadrature = Quadrature()
     line_nodes_per_period: float = 16.0
-    track: WavenumberQuadrature = WavenumberQuadrature()
-    static_track: WavenumberQuadrature = WavenumberQuadrature(panel_width=0.05)
+    track: WavenumberQuadrature = WavenumberQuadrature(panel_width=0.04, tail_nodes=12)
+    explicit_track: WavenumberQuadrature = WavenumberQuadrature()
+    static_track: WavenumberQuadrature = WavenumberQuadrature(panel_width=0.1)
     moving_load_panels: tuple[int, ...] = (40, 80, 160, 320)
     filter_nodes: int = 48
     filter_table_nodes: int = 257
     log_filter_ratio: float = 1.01
     points_per_band: int = 16
-    track_points_per_band: int = 8
+    track_points_per_band: int = 16
 
     def refined(self, factor: float) -> Numerics:
         """Every setting refined by ``factor`` (> 0): steps divided, counts multiplied."""
@@ -332,6 +366,7 @@ class Numerics:
             source_lines=self.source_lines.refined(factor),
             line_nodes_per_period=self.line_nodes_per_period * factor,
             track=self.track.refined(factor),
+            explicit_track=self.explicit_track.refined(factor),
             static_track=self.static_track.refined(factor),
             moving_load_panels=tuple(_count(p, factor) for p in self.moving_load_panels),
             filter_nodes=_count(self.filter_nodes, factor, 4),

@@ -24,8 +24,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import interpolate
 
+from ..base.interpolation import geometric_lagrange
 from ..base.numerics import NUMERICS, Numerics
 from ..physics.bands import BandGrid
 from ..physics.interaction import _stiffness_transfer, contact_transfers
@@ -200,7 +200,8 @@ def dynamic_transfers(
     """
     f = grid.frequencies
     resting = resolved_support(track, soil, support, numerics)
-    h_v, h_v_eff = vehicle_track_transfers(vehicle, track, resting, grid, numerics)
+    quadrature = track_quadrature(soil, numerics)
+    h_v, h_v_eff = vehicle_track_transfers(vehicle, track, resting, grid, numerics, quadrature)
     h_st = _support_filter(track, resting, f, speed)
     # formula 15 perturbs a local support: on a continuous soil, its Winkler fit (see
     # railvib.stiffness_variation_filter)
@@ -219,22 +220,34 @@ def dynamic_transfers(
     return transfers, h_t
 
 
-def vehicle_track_transfers(vehicle, track, support, grid: BandGrid, numerics: Numerics = NUMERICS):
-    """H_V and H_V* (:func:`railvib.physics.interaction.contact_transfers`) on ``grid``, N/m,
-    for the track on ``support`` (:func:`resolved_support`).
+def track_quadrature(soil, numerics: Numerics = NUMERICS):
+    """The wavenumber quadrature of K_T for a track on ``soil``: ``numerics.track`` on a soil
+    (its strip stiffness, or its fitted Winkler support: damped by radiation, no sharp peak in
+    ξ), ``numerics.explicit_track`` on an explicit support, which may be weakly damped."""
+    return numerics.track if hasattr(soil, "winkler_fit") else numerics.explicit_track
 
-    K_T(ω) is smooth in frequency (the track–soil system is damped by radiation), and its
-    wavenumber integral is the costliest part of a cold prediction on a continuous soil: it is
-    computed at ``numerics.track_points_per_band`` (8) points per band and interpolated by a
-    cubic spline in log f (relative error 2e-4 for the track with 10 MN/m sleeper pads on the
-    site-W soil, tests/test_predict.py).
+
+def vehicle_track_transfers(
+    vehicle, track, support, grid: BandGrid, numerics: Numerics = NUMERICS, quadrature=None
+):
+    """H_V and H_V* (:func:`railvib.physics.interaction.contact_transfers`) on ``grid``, N/m,
+    for the track on ``support`` (:func:`resolved_support`), K_T with ``quadrature`` (default
+    ``numerics.track``).
+
+    K_T(ω) is the costliest part of a cold prediction on a continuous soil; it is computed at
+    the grid's nodes where the grid has at most ``numerics.track_points_per_band`` points per
+    band (the default grid: 16 of 16), else there and interpolated by 6-point Lagrange
+    polynomials in log f (:func:`railvib.base.interpolation.geometric_lagrange`). On a layered
+    soil K_T is not smooth enough for a coarser grid: from 8 points per band its error is
+    2e-4 (the contract's one-layer soil; 1e-5 from 12 points).
     """
     f = grid.frequencies
-    points, quadrature = numerics.track_points_per_band, numerics.track
+    points = numerics.track_points_per_band
+    quadrature = numerics.track if quadrature is None else quadrature
     if grid.points_per_band > points:
         coarse = BandGrid(points_per_band=points, f_min=grid.f_min, f_max=grid.f_max).frequencies
         values = _track_compliance(track, support, coarse, "continuous", quadrature)
-        compliance = interpolate.CubicSpline(np.log(coarse), values)(np.log(f))
+        compliance = geometric_lagrange(coarse, f, 6) @ values
     else:
         compliance = _track_compliance(track, support, f, "continuous", quadrature)
     static = static_track_stiffness(track, support, quadrature=quadrature)

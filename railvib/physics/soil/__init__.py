@@ -31,7 +31,8 @@ Methods and reached accuracy
   [0.8 ω/v_P,max, 2.2 ω/v_S,min]: below it the remainder is a Chebyshev interpolant in ξ²
   (24 values), above it an 8-point Lagrange interpolant on a 1 % grid; against evaluating
   every node, 1e-10 (tests/test_soil.py). Relative change under refinement (steps halved,
-  cut-off doubled) below 1e-5, median 1e-9 (3–50 m, 1–250 Hz). Boussinesq limit,
+  cut-off doubled) below 1e-5, median 2e-7 (3–50 m, 1–250 Hz, site W and a 200 m/s
+  half-space, the settings of :data:`railvib.base.numerics.NUMERICS`). Boussinesq limit,
   v_R/v_S = 0.9325 and r^−½ decay are tested. D = 0 works for a half-space (algebraic
   convergence at the branch points, ~1e-4); a layered soil needs D ≥ 0.001 in every medium.
 - H_SS: closed-form strip integrals of those parts plus product integration of the remainder

@@ -123,7 +123,7 @@ class _SoilMethods:
         The integral is evaluated as described in :mod:`railvib.physics.soil` (closed-form static,
         asymptotic and — for a half-space — Rayleigh-pole parts; trapezoidal rule on a mapped
         grid for the remainder). Accuracy with the default quadrature: relative change below
-        1e-5 (median 1e-9) when all steps are halved and the cut-off doubled, for
+        1e-5 (median 2e-7) when all steps are halved and the cut-off doubled, for
         r = 3–50 m, f = 1–250 Hz, D = 2.5 %. Results are cached per soil, distance set and
         frequency set (:data:`railvib.physics.soil.transfer_cache`). A layered soil needs a damping
         of at least 0.001 in every medium (its mode poles are resolved on the real axis); a
@@ -235,8 +235,9 @@ class _SoilMethods:
         the displacement averaged over the strip per force per length of a load
         exp(iξ_y y) uniform across the strip. Closed-form parts exact, the remainder by product
         integration, tabulated in ξ_y and interpolated (cubic in ln ξ_y) when many wavenumbers
-        are asked for; quadrature error about 1e-7, interpolation error below 3e-4 of |H_SS|
-        (see :mod:`railvib.physics.soil`). Cached per soil, width and input arrays.
+        are asked for; quadrature error up to 2e-4 at a mode peak, interpolation error below
+        3e-4 of |H_SS| (see :mod:`railvib.physics.soil`). Cached per soil, width and input
+        arrays.
 
         Parameters
         ----------

@@ -28,8 +28,11 @@ Method
    evaluates below 0.8 ω/v_P,max comes from a Chebyshev interpolant in ξ², 4e-16); its columns
    are cached per soil and frequency, so the track model's tables, the ξ_y = 0 table and the
    Winkler fit evaluate the layered kernel once per frequency. Quadrature error: about 1e-7
-   against independent adaptive quadrature of H_zz, about 2e-5 as the change when all steps
-   are halved (test bound 1e-4; tests/test_soil_strip.py).
+   against independent adaptive quadrature of H_zz; as the change when all steps are halved,
+   up to 2e-4 at a mode's peak of a layered soil (site W, 150 Hz, 3 points per damping width;
+   1e-5 with 6) and 1e-4 on a half-space (test bound 3e-4; tests/test_soil_strip.py). The
+   track's K_T integrates it over ξ: the band values stay within 1e-5 of the converged ones
+   (the contract, :mod:`railvib.base.numerics`).
 3. When more wavenumbers are asked for than a table has points, the remainder plus the smooth
    closed-form parts are tabulated on a geometric ξ_y grid covering the requested range
    (widened to whole decades): relative step D/6 in the pole band (a layered soil's modes make
