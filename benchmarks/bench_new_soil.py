@@ -16,7 +16,9 @@ a fresh process per tree that
 
 Both run with one BLAS thread, as on a Dask worker (whose nanny sets OPENBLAS_NUM_THREADS=1):
 OpenBLAS's idle threads spin on the second core otherwise, and two workers would fight over it.
-It prints the medians per tree (wall-clock, no assertion) and the largest relative difference
+It prints the medians per tree (wall-clock and the process's CPU time, no assertion), the
+ratio base/new of each round's pair (a round runs both trees in turn, so that a drift of the
+machine's speed falls on both) and the largest relative difference
 of the band spectra (total, static, dynamic) of the two trees' predictions, and of their passage
 signals relative to their largest value. A shared machine slows both trees alike: compare the
 ratio, not the seconds, when the load is high.
@@ -49,18 +51,20 @@ def soil(thickness, velocity=None):
 speed = 160 / 3.6
 railvib.predict(scenario=scenario, soil=soil(11.0), speed=speed, distance=[10.0, 30.0])
 railvib.passage_signal(scenario=scenario, soil=soil(11.0), speed=speed, distance=10.0, seed=3)
-started = time.perf_counter()
+started, cpu_started = time.perf_counter(), time.process_time()
 three = railvib.predict(scenario=scenario, soil=soil(10.37, 263.0), speed=speed,
                         distance=[10.0, 20.0, 30.0])
-predicted = time.perf_counter()
+predicted, cpu_predicted = time.perf_counter(), time.process_time()
 new = soil(10.5, 281.0)
 sample = railvib.predict(scenario=scenario, soil=new, speed=speed, distance=[10.0, 30.0])
 signals = [railvib.passage_signal(scenario=scenario, soil=new, speed=speed, distance=x,
                                   seed=3).velocity for x in (10.0, 30.0)]
-finished = time.perf_counter()
+finished, cpu_finished = time.perf_counter(), time.process_time()
 np.savez(sys.argv[1], total=three.total, static=three.static, dynamic=three.dynamic,
          sample=sample.total, signal_10=signals[0], signal_30=signals[1])
-print(json.dumps({"predict_3": predicted - started, "sample": finished - predicted}))
+print(json.dumps({"predict_3": predicted - started, "sample": finished - predicted,
+                  "predict_3_cpu": cpu_predicted - cpu_started,
+                  "sample_cpu": cpu_finished - cpu_predicted}))
 """
 
 
@@ -92,7 +96,23 @@ def main() -> None:
         for name, runs in times.items():
             three = np.median([run["predict_3"] for run in runs])
             sample = np.median([run["sample"] for run in runs])
-            print(f"  {name:<18} predict at 3 distances {three:.2f} s, sample {sample:.2f} s")
+            three_cpu = np.median([run["predict_3_cpu"] for run in runs])
+            sample_cpu = np.median([run["sample_cpu"] for run in runs])
+            print(
+                f"  {name:<18} predict at 3 distances {three:.2f} s ({three_cpu:.2f} s CPU), "
+                f"sample {sample:.2f} s ({sample_cpu:.2f} s CPU)"
+            )
+        base_runs, new_runs = times.values()
+        for key in ("predict_3", "sample"):
+            for unit in ("", "_cpu"):
+                ratios = [
+                    b[key + unit] / n[key + unit] for b, n in zip(base_runs, new_runs, strict=True)
+                ]
+                label = "CPU" if unit else "wall"
+                print(
+                    f"  {key:<10} base/new per round ({label}): median {np.median(ratios):.2f}, "
+                    f"{' '.join(f'{r:.2f}' for r in ratios)}"
+                )
         old = np.load(Path(folder) / "base.npz")
         new = np.load(Path(folder) / f"{ROOT.name}.npz")
         for key in old.files:

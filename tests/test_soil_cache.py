@@ -70,6 +70,16 @@ def test_cache_bound_and_read_only_results():
         TransferCache(max_bytes=0)
 
 
+def test_cache_keys_in_use_order_and_discard_frees_their_bytes():
+    cache = TransferCache(max_bytes=10_000)
+    for key in "abc":
+        cache.put(key, np.zeros(100))  # 800 bytes each
+    cache.get("a")
+    assert cache.keys() == ["b", "c", "a"]  # least recently used first
+    assert cache.discard(["a", "c", "missing"]) == 2
+    assert cache.keys() == ["b"] and cache.nbytes == 800
+
+
 def test_cache_key_depends_on_every_input():
     soil = HalfSpace(shear_wave_velocity=200.0)
     r = np.array([1.0, 2.0])
@@ -170,3 +180,29 @@ def test_the_tables_hold_the_tracks_compliance_on_the_soil(tmp_path):
     misses = transfer_cache.misses
     assert np.array_equal(_track_compliance(track, soil, f), value)
     assert transfer_cache.misses == misses  # from the file, not computed
+
+
+def test_another_distance_takes_the_saved_integrands(tmp_path, monkeypatch):
+    """The point-load integral's distance-independent part is saved with the tables: another
+    receiver distance on the same grid (r_max up to 64 m) needs only the Bessel products, and
+    gives what computing everything would."""
+    import railvib.physics.soil._soils as soils
+    from railvib.physics.soil._store import load_tables, save_tables
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=4.0, shear_wave_velocity=160.0),),
+        halfspace=HalfSpace(shear_wave_velocity=450.0),
+    )
+    f = np.geomspace(1.0, 120.0, 40)
+    soil.point_load_transfer(np.array([[5.0], [40.0]]), f)
+    path = save_tables(tmp_path / "tables.npz")
+    transfer_cache.clear()
+    expected = soil.point_load_transfer(np.array([[12.0], [40.0]]), f)  # computed afresh
+    transfer_cache.clear()
+    load_tables(path)
+
+    def refuse(*arguments):
+        raise AssertionError("the integrands were computed again")
+
+    monkeypatch.setattr(soils, "remainder_integrands", refuse)
+    np.testing.assert_array_equal(soil.point_load_transfer(np.array([[12.0], [40.0]]), f), expected)

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..base.files import write_text_atomically
-from ..base.memo import clear_caches
+from ..base.memo import CACHE, clear_caches
 from ..engine.predict import predict
 from ..engine.signal import passage_signal
 from ..io.models import _model_path, load_scenario
@@ -67,7 +67,15 @@ def write_scenario_tables(
     arguments = {"scenario": scenario, "speed": speed, "stiffness_scatter": 0.5}
     for distance in distances:
         predict(**arguments, distance=distance)
+    predictions = set(CACHE.keys())
     passage_signal(**arguments, distance=distances[0], sampling_rate=sampling_rate)
+    # the passage's point-load integrands (on its source lines, three times the predictions')
+    # would only make every process that loads the tables slower to start
+    CACHE.discard(
+        key
+        for key in CACHE.keys()
+        if key not in predictions and str(key).startswith(("point_integrands-", "point_nodes-"))
+    )
     path.parent.mkdir(parents=True, exist_ok=True)
     save_tables(path)
     write_text_atomically(record, json.dumps(stamp, indent=1) + "\n")

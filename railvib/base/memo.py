@@ -147,6 +147,22 @@ class Cache:
                 _, (_, evicted) = self._entries.popitem(last=False)
                 self._nbytes -= evicted
 
+    def keys(self) -> list[Hashable]:
+        """The keys held, least recently used first."""
+        with self._lock:
+            return list(self._entries)
+
+    def discard(self, keys) -> int:
+        """Forget the entries of ``keys`` (those not held are passed over); their number."""
+        count = 0
+        with self._lock:
+            for key in list(keys):
+                entry = self._entries.pop(key, None)
+                if entry is not None:
+                    self._nbytes -= entry[1]
+                    count += 1
+        return count
+
     def clear(self) -> None:
         """Forget every stored result (and the hit/miss counts)."""
         with self._lock:

@@ -137,6 +137,27 @@ def remainder_integrands(
     return xi, tuple(chunks)
 
 
+def pack_integrands(integrands: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """The nodes and the chunks' values of :func:`remainder_integrands` as two arrays (the
+    values of all chunks, each raveled, one after the other)."""
+    xi, chunks = integrands
+    flat = [np.ravel(values) for _, values in chunks]
+    return xi, np.concatenate(flat) if flat else np.zeros(0, dtype=complex)
+
+
+def unpack_integrands(model: SpectralModel, settings: Quadrature, xi, flat) -> tuple:
+    """:func:`remainder_integrands` from :func:`pack_integrands`'s arrays: the chunks are those
+    of the nodes and the model's cut-offs (:func:`._spectral.frequency_chunks`), as computed."""
+    limits = model.remainder_cutoff(settings.truncation)
+    chunks, start = [], 0
+    for index in frequency_chunks(xi, limits):
+        live = int(np.searchsorted(xi, limits[index[-1]], side="right"))
+        stop = start + live * index.size
+        chunks.append((index, flat[start:stop].reshape(live, index.size)))
+        start = stop
+    return xi, tuple(chunks)
+
+
 def point_load_table(
     model: SpectralModel,
     r: np.ndarray,

@@ -46,12 +46,15 @@ def _code_version() -> str:
 CODE_VERSION = _code_version()
 
 #: The kinds of results a table file holds: what a prediction needs from the soil (and the
-#: track's K_T on it, :func:`railvib.physics.track_response.track_compliance`) and is
+#: track's K_T on it, :func:`railvib.physics.track_response.track_compliance`), the point-load
+#: integral's distance-independent part (the table builder keeps the predictions' only), and is
 #: expensive to compute (the strip's quadrature matrices and per-frequency parts are only steps
 #: towards the strip tables).
 TABLE_KINDS = (
     "strip_table",
     "point_load",
+    "point_nodes",
+    "point_integrands",
     "fundamental_mode",
     "dispersion",
     "track_compliance",
