@@ -10,7 +10,9 @@ fmi2DoStep: fmpy's import, reading the model description, extraction, instantiat
 railvib import), initialisation at parameters other than the defaults (``--speed`` m/s and
 ``--distance`` m: a prediction the bundled tables were not made for) and one step. The driver
 uses fmpy only, the same for both FMUs. Prints the medians per tree and scenario and their
-ratio (wall-clock; no assertion). A shared machine slows both alike: compare the ratio.
+ratio per round, in wall-clock and in the process's CPU time (no assertion). A shared machine
+slows both alike: compare the ratios; the CPU time is what a quiet machine's wall-clock would
+be (the step runs on one thread).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from fmu_helpers import fresh_environment  # noqa: E402
 
 _FIRST_STEP = """
 import time
-started = time.perf_counter()
+started, cpu_started = time.perf_counter(), time.process_time()
 import sys, tempfile
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
@@ -51,11 +53,11 @@ with tempfile.TemporaryDirectory() as folder:
     slave.setReal([variables["train_speed"], variables["distance"]], [speed, distance])
     slave.exitInitializationMode()
     slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-    elapsed = time.perf_counter() - started
+    elapsed, cpu = time.perf_counter() - started, time.process_time() - cpu_started
     total = slave.getReal([variables["v_rms"]])[0]
     slave.terminate()
     slave.freeInstance()
-print(elapsed, total)
+print(elapsed, cpu, total)
 """
 
 
@@ -70,7 +72,9 @@ def _build(tree: Path, destination: Path) -> Path:
     return destination
 
 
-def _first_step(fmu: Path, scenario: str, speed: float, distance: float) -> tuple[float, float]:
+def _first_step(
+    fmu: Path, scenario: str, speed: float, distance: float
+) -> tuple[float, float, float]:
     with tempfile.TemporaryDirectory(prefix="bench_fmu_start_") as cwd:
         completed = subprocess.run(
             [sys.executable, "-P", "-c", _FIRST_STEP, str(fmu), scenario, repr(speed)]
@@ -81,8 +85,8 @@ def _first_step(fmu: Path, scenario: str, speed: float, distance: float) -> tupl
             text=True,
             check=True,
         )
-    elapsed, total = completed.stdout.split()
-    return float(elapsed), float(total)
+    elapsed, cpu, total = completed.stdout.split()
+    return float(elapsed), float(cpu), float(total)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -103,18 +107,24 @@ def main(argv: list[str] | None = None) -> int:
             f"{args.distance:g} m; {args.rounds} rounds, base {args.base} and new alternating"
         )
         for scenario in ("standard", "site_w"):
-            times: dict[str, list[float]] = {"base": [], "new": []}
+            runs: dict[str, list[tuple[float, float]]] = {"base": [], "new": []}
             totals = {}
             for _ in range(args.rounds):
                 for label, fmu in fmus.items():
-                    elapsed, totals[label] = _first_step(fmu, scenario, args.speed, args.distance)
-                    times[label].append(elapsed)
-            base, new = (statistics.median(times[label]) for label in ("base", "new"))
-            print(
-                f"{scenario}: base {base:.3f} s, new {new:.3f} s (median; ratio base/new "
-                f"{base / new:.2f}); v_rms base {totals['base']:.6e}, new {totals['new']:.6e} "
-                f"m/s; new runs {json.dumps([round(t, 3) for t in times['new']])}"
-            )
+                    elapsed, cpu, totals[label] = _first_step(
+                        fmu, scenario, args.speed, args.distance
+                    )
+                    runs[label].append((elapsed, cpu))
+            for unit, column in (("wall", 0), ("CPU", 1)):
+                base, new = ([run[column] for run in runs[label]] for label in ("base", "new"))
+                ratios = [b / n for b, n in zip(base, new, strict=True)]
+                print(
+                    f"{scenario} ({unit}): base {statistics.median(base):.3f} s, new "
+                    f"{statistics.median(new):.3f} s (medians); base/new per round: median "
+                    f"{statistics.median(ratios):.2f}, {' '.join(f'{r:.2f}' for r in ratios)}; "
+                    f"new runs {json.dumps([round(t, 3) for t in new])}"
+                )
+            print(f"  v_rms base {totals['base']:.6e}, new {totals['new']:.6e} m/s")
     return 0
 
 

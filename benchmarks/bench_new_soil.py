@@ -72,7 +72,8 @@ def _run(tree: Path, output: Path) -> dict:
     completed = subprocess.run(
         [sys.executable, "-c", _RUN, str(output)],
         check=True, capture_output=True, text=True, cwd=tree,
-        env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin", "OPENBLAS_NUM_THREADS": "1"},
+        env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin", "OPENBLAS_NUM_THREADS": "1",
+             "OMP_NUM_THREADS": "1"},
     )  # fmt: skip
     return json.loads(completed.stdout.strip().splitlines()[-1])
 

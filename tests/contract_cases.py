@@ -1,5 +1,5 @@
 """The cases of the accuracy contract (issue 30): the default settings against the converged
-reference, refinement 8 (tests/test_contract.py, benchmarks/bench_contract.py).
+reference, refinement 8 (tests/test_contract.py).
 
 One soil per family and stiffness (a half-space; one layer; two layers over a half-space; each
 soft and stiff), under site W's track and train at 160 km/h, q = 0.5, at 3, 10 and 30 m, on the

@@ -4,7 +4,7 @@ reference, refinement 8 of every quadrature (railvib.base.numerics), within 1e-4
 
 The full run (six soils, every band, 3/10/30 m, refinement 8: about an hour and 2–3 GB per
 soil) runs with ``--contract``; ``--contract-record FILE`` appends its figures to FILE
-(benchmarks/results-contract-*.txt). The default suite runs a reduced form: two soils, the
+(benchmarks/results-numerics-*.txt). The default suite runs a reduced form: two soils, the
 bands up to 40 Hz at 10 m, against refinement 4. Each run also checks that the reference
 has converged: half its refinement is within a tenth of the tolerance of it.
 """

@@ -206,3 +206,27 @@ def test_another_distance_takes_the_saved_integrands(tmp_path, monkeypatch):
 
     monkeypatch.setattr(soils, "remainder_integrands", refuse)
     np.testing.assert_array_equal(soil.point_load_transfer(np.array([[12.0], [40.0]]), f), expected)
+
+
+def test_the_tables_hold_the_fitted_winkler_support(tmp_path, monkeypatch):
+    """The Winkler fit (every prediction on a soil needs it, whatever its speed) is saved with
+    the tables: another process takes it from there without one strip evaluation, and gets
+    the value the fit computes."""
+    import railvib.physics.soil._soils as soils
+    from railvib.physics.soil._store import load_tables, save_tables
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=6.0, shear_wave_velocity=180.0),),
+        halfspace=HalfSpace(shear_wave_velocity=500.0),
+    )
+    transfer_cache.clear()
+    fitted = soil.winkler_fit(2.8, 0.9)
+    path = save_tables(tmp_path / "tables.npz")
+    transfer_cache.clear()
+    load_tables(path)
+
+    def refuse(*arguments):
+        raise AssertionError("the strip was evaluated again")
+
+    monkeypatch.setattr(soils._SoilMethods, "_strip_compliance", refuse)
+    assert soil.winkler_fit(2.8, 0.9) == fitted

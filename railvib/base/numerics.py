@@ -58,7 +58,7 @@ The default bands of ``predict`` against refinement 8 on the same band grid, eve
 static, dynamic, quasi-static, scattered, dynamic load), every band, 3, 10 and 30 m, six soils
 (a half-space, one layer, two layers over a half-space; each soft and stiff; 160 km/h, q = 0.5):
 within 1e-4 relative (0.001 dB), tests/test_contract.py (``--contract``; the measured figures in
-benchmarks/results-contract-2026-12-24.txt and the README's performance table). The band grid's
+benchmarks/results-numerics-2026-12-24.txt and the README's performance table). The band grid's
 own error, 16 against 64 points per band: see the README.
 
 Kept fixed (not scaled): the strip's Gauss points per interval and near intervals, the

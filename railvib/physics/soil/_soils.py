@@ -424,14 +424,23 @@ class _SoilMethods:
         f_range: tuple[float, float] = (2.0, 80.0),
         quadrature: Quadrature | None = None,
     ) -> tuple[float, float]:
-        """:meth:`winkler_fit` of arguments known to be in range (the engine's kernel)."""
+        """:meth:`winkler_fit` of arguments known to be in range (the engine's kernel), cached
+        under a string key (kind ``winkler_fit``): the scenario tables hold the fit of their
+        soil, which every prediction on it needs whatever its speed and distances."""
         low, high = f_range
-        static = self._strip_stiffness(wavenumber, 0.0, width, quadrature)
-        f = np.linspace(low, high, _WINKLER_POINTS)
-        dynamic = self._strip_stiffness(wavenumber, f, width, quadrature)
-        omega = 2.0 * np.pi * f
-        damping = float(np.sum(omega * dynamic.imag) / np.sum(omega**2))
-        return float(static.real), damping
+        settings = _settings(quadrature)
+
+        def compute() -> np.ndarray:
+            static = self._strip_stiffness(wavenumber, 0.0, width, settings)
+            f = np.linspace(low, high, _WINKLER_POINTS)
+            dynamic = self._strip_stiffness(wavenumber, f, width, settings)
+            omega = 2.0 * np.pi * f
+            damping = float(np.sum(omega * dynamic.imag) / np.sum(omega**2))
+            return np.array([float(static.real), damping])
+
+        key = cache_key("winkler_fit", self, settings, float(width), float(wavenumber), low, high)
+        stiffness, damping = transfer_cache.get_or_compute(key, compute)
+        return float(stiffness), float(damping)
 
 
 def _frequency_range(f_range: object) -> tuple[float, float]:

@@ -47,7 +47,8 @@ CODE_VERSION = _code_version()
 
 #: The kinds of results a table file holds: what a prediction needs from the soil (and the
 #: track's K_T on it, :func:`railvib.physics.track_response.track_compliance`), the point-load
-#: integral's distance-independent part (the table builder keeps the predictions' only), and is
+#: integral's distance-independent part (the table builder keeps the predictions' only), the
+#: fitted Winkler support (every prediction on the soil needs it, whatever its speed), and is
 #: expensive to compute (the strip's quadrature matrices and per-frequency parts are only steps
 #: towards the strip tables).
 TABLE_KINDS = (
@@ -58,6 +59,7 @@ TABLE_KINDS = (
     "fundamental_mode",
     "dispersion",
     "track_compliance",
+    "winkler_fit",
 )
 
 
