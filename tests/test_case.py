@@ -261,3 +261,28 @@ def test_a_case_refuses_an_unknown_argument():
         prediction_case({"scenario": "standard", "speed": 30.0, "pulse_filtre": "paper"})
     with pytest.raises(TypeError, match="speed"):
         prediction_case({"scenario": "standard"})
+
+
+def test_distances_beyond_the_bound_or_too_many_are_refused_before_any_work(standard):
+    """Issue 29: one bound of the distance (200 m, docs/resources.md) for predict,
+    passage_signal and the FMU; at most MAX_DISTANCES distances; refused before any soil
+    table is computed (1e7 m took 24 GB)."""
+    from railvib.engine.options import FMU_LIMITS, MAX_DISTANCE, MAX_DISTANCES, OPTION
+
+    assert OPTION["distance"].high == MAX_DISTANCE == FMU_LIMITS["distance"].high == 200.0
+    railvib.clear_caches()
+    for call in (railvib.predict, railvib.passage_signal):
+        with pytest.raises(railvib.ArgumentError) as caught:
+            call(scenario=standard, speed=40.0, distance=1e7)
+        error = caught.value
+        assert (error.argument, error.value, error.allowed) == ("distance", 1e7, "(0, 200] m")
+        assert str(error).startswith("distance must lie in (0, 200] m")
+        assert str(error).endswith("got 10000000.0")
+    with pytest.raises(railvib.ArgumentError, match=r"at most 100 distances, got 101"):
+        railvib.predict(scenario=standard, speed=40.0, distance=np.linspace(1, 200, 101))
+    with pytest.raises(railvib.ArgumentError, match=r"\(0, 200\] m.*got 200.5"):
+        railvib.predict(scenario=standard, speed=40.0, distance=[10.0, 200.5])
+    assert railvib.cache_info()["entries"] == 0  # nothing was computed
+    edge = railvib.predict(scenario=standard, speed=40.0, distance=MAX_DISTANCE, **FAST)
+    assert edge.distance == MAX_DISTANCE and np.all(np.isfinite(edge.total))
+    assert MAX_DISTANCES == 100

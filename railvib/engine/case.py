@@ -38,7 +38,7 @@ from ..physics.pulses import ExcitationPoints
 from ..physics.track import Track
 from ..physics.vehicle import Vehicle
 from .excitation import resolve_excitation
-from .options import FMU_LIMITS, OPTION, OPTIONS, Limits, defaults
+from .options import FMU_LIMITS, MAX_DISTANCE, MAX_DISTANCES, OPTION, OPTIONS, Limits, defaults
 
 __all__ = [
     "MIN_SPEED",
@@ -420,8 +420,27 @@ def check_scatter(value: object, *, name: str = "stiffness_scatter") -> float:
 
 
 def check_distances(value: object, *, name: str = "distance") -> np.ndarray:
-    """Receiver distances (m) as a float array, each > 0."""
-    return as_real_array(name, value, unit="m", low=0.0, low_open=True)
+    """Receiver distances (m) as a float array, each in (0, :data:`MAX_DISTANCE`], at most
+    :data:`MAX_DISTANCES` of them (the bounds and their reasons: docs/resources.md)."""
+    x = as_real_array(name, value, unit="m", low=0.0, low_open=True)
+    allowed = OPTION["distance"].allowed
+    if np.any(x > MAX_DISTANCE):
+        far = float(x[x > MAX_DISTANCE].flat[0])
+        raise ArgumentError(
+            f"{name} must lie in {allowed} (the range railvib's model is meant for, "
+            f"docs/resources.md), got {far!r}",
+            argument=name,
+            value=far,
+            allowed=allowed,
+        )
+    if x.size > MAX_DISTANCES:
+        raise ArgumentError(
+            f"{name} must hold at most {MAX_DISTANCES} distances, got {x.size}",
+            argument=name,
+            value=value,
+            allowed=f"at most {MAX_DISTANCES} distances in {allowed}",
+        )
+    return x
 
 
 def check_seed(seed: object, *, name: str = "seed") -> int:

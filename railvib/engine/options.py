@@ -39,6 +39,8 @@ from ..base.validate import (
 
 __all__ = [
     "FMU_LIMITS",
+    "MAX_DISTANCE",
+    "MAX_DISTANCES",
     "OPTION",
     "OPTIONS",
     "SWEEP_AXES",
@@ -166,6 +168,18 @@ class Option:
 _SCATTER = (0.0, 0.95)
 #: Monte-Carlo realisations.
 _REALISATIONS = (1, 100_000)
+#: Largest receiver distance from the track, m, for predict, passage_signal, the command line
+#: and the FMU alike (docs/resources.md, "Why 200 m"): the paper's measurements and transfer
+#: functions span 3-64 m; at 200 m the predicted overall level is 55-59 dB below that at 10 m
+#: (standard and site W, 160 km/h: a few um/s, below perception and the ambient level), the
+#: bands above 31.5 Hz 43-97 dB down (material damping and spreading); and at distances near
+#: the train's length (250 m) the whole train is one compact source while the scattered and
+#: dynamic loads act on a 100 m section only. Cost does not decide it: 200 m costs what 10 m
+#: costs (docs/resources.md).
+MAX_DISTANCE = 200.0
+#: Most receiver distances of one prediction: the soil's Bessel table grows with their number
+#: (100 distances up to 200 m: 2.5 GB peak; docs/resources.md).
+MAX_DISTANCES = 100
 
 #: The options, in predict's parameter order (the order the case layer checks them in).
 OPTIONS: tuple[Option, ...] = (
@@ -196,7 +210,8 @@ OPTIONS: tuple[Option, ...] = (
         unit="m",
         low=0.0,
         low_open=True,
-        fmu=Limits(1.0, 200.0, "m"),
+        high=MAX_DISTANCE,
+        fmu=Limits(1.0, MAX_DISTANCE, "m"),
         checked=False,
     ),
     Option(

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..base.validate import ArgumentError
 from ..engine.case import check_seed, prediction_case
-from ..engine.options import OPTION
+from ..engine.options import MAX_DISTANCES, OPTION
 from ..engine.predict import predict_case
 from ..io.measured import read_axle_box_csv
 from ..io.models import list_models, load_scenario, models_directory
@@ -99,7 +99,8 @@ def _add_predict_parser(commands) -> None:
         "distance",
         nargs="+",
         default=None,
-        help="distances from the track, m, > 0 (default: the scenario's)",
+        help=f"distances from the track, m, one or more in {OPTION['distance'].allowed}, at "
+        f"most {MAX_DISTANCES} (default: the scenario's)",
     )
     for name in ("method", "realisations", "seed", "support", "pulse_filter"):
         add_option(predict, name)

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..analyses.sweep import sweep
 from ..engine.case import check_speed
+from ..engine.options import OPTION
 from ..io.models import load_scenario
 from .arguments import (
     add_cluster,
@@ -57,8 +58,8 @@ def add_parser(commands) -> None:
     sweep.add_argument("--scenario", default="standard", help="model set in models/scenarios")
     add_soil(sweep)
     add_speed(sweep, nargs="+")
-    add_option(sweep, "distance", nargs="+", default=None, help="distances from the track, m, > 0 "
-               "(default: the scenario's)")  # fmt: skip
+    add_option(sweep, "distance", nargs="+", default=None, help="distances from the track, m, in "
+               f"{OPTION['distance'].allowed} (default: the scenario's)")  # fmt: skip
     add_option(sweep, "stiffness_scatter", nargs="+", default=[0.5])
     for name in ("method", "realisations", "seed"):
         add_option(sweep, name)
