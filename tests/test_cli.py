@@ -224,3 +224,70 @@ def test_a_missing_optional_package_is_one_line_and_exit_2(tmp_path, arguments, 
         "pip install 'railvib[plot]'"
     ]
     assert list(tmp_path.iterdir()) == []  # refused before any work
+
+
+def _subcommands():
+    import argparse
+
+    from railvib.shells.cli import _parser
+
+    parser = _parser()
+    (commands,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return parser, commands.choices
+
+
+def _sample(action) -> str:
+    """A value the option's type and choices take (the test parses, it does not run)."""
+    if action.choices:
+        return str(next(iter(action.choices)))
+    return "1" if action.type is not None and action.type.__name__ in ("finite", "integer") else "x"
+
+
+def test_every_option_of_every_subcommand_given_twice_is_refused_or_takes_both():
+    """Issue 29: ``--distance 10 --distance 30`` used only 30 m. Every option that takes one
+    value is refused when given twice (exit 2, naming it and both values); every option that
+    takes several takes the values of every occurrence."""
+    parser, subcommands = _subcommands()
+    checked = 0
+    for name, subparser in subcommands.items():
+        required = []
+        for action in subparser._actions:
+            if not action.option_strings and action.dest != "help":
+                required.append("x")  # a positional: a file name
+            elif action.required:
+                required += [action.option_strings[0], _sample(action)]
+        for action in subparser._actions:
+            if not action.option_strings or action.nargs == 0:  # positionals, flags, --help
+                continue
+            flag, value = action.option_strings[0], _sample(action)
+            argv = [name, *required, flag, value, flag, value]
+            if action.nargs in ("+", "*"):
+                parsed = parser.parse_args(argv)
+                converted = action.type(value) if action.type else value
+                assert getattr(parsed, action.dest) == [converted, converted], (name, flag)
+            else:
+                result = run_cli_in_process(parser, argv)
+                assert result == (2, f"argument {flag}: given twice"), (name, flag)
+            checked += 1
+    assert checked > 60  # every subcommand's options, not a few
+
+
+def run_cli_in_process(parser, argv: list[str]) -> tuple[int, str]:
+    import contextlib
+
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr), pytest.raises(SystemExit) as caught:
+        parser.parse_args(argv)
+    message = stderr.getvalue().strip().splitlines()[-1]
+    assert message.startswith("railvib: error: "), message
+    return caught.value.code, message.removeprefix("railvib: error: ").partition(" (")[0]
+
+
+def test_a_repeated_distance_takes_both_in_predict_and_is_refused_in_assess(tmp_path):
+    both = run_cli("predict", *FAST, "--distance", "10", "--distance", "30", cwd=tmp_path)
+    assert both.returncode == 0, both.stderr
+    assert "distance 10 m" in both.stdout and "distance 30 m" in both.stdout
+    refused = run_cli("assess", "--distance", "10", "--distance", "30", cwd=tmp_path)
+    assert refused.returncode == 2
+    assert "argument --distance: given twice (10, then 30); it takes one value" in refused.stderr
+    assert refused.stdout == "" and list(tmp_path.iterdir()) == []

@@ -1,6 +1,6 @@
-"""What the command line's subcommands share: number types of argparse, the train speed option,
-checks of output paths before any work (writable, a plot's suffix, matplotlib there), optional
-packages, and writing an output file atomically.
+"""What the command line's subcommands share: the parser (exit 2, an option given twice), number
+types of argparse, the train speed option, checks of output paths before any work (writable, a
+plot's suffix, matplotlib there), optional packages, and writing an output file atomically.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ import dataclasses
 import importlib.util
 import math
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from ..engine.options import OPTION
 from ..io.models import load_soil
 
 __all__ = [
+    "Parser",
     "add_soil",
     "add_cluster",
     "add_option",
@@ -36,6 +38,51 @@ __all__ = [
     "write_atomically",
     "write_dataset",
 ]
+
+
+#: The options given so far in one parse (a namespace attribute, removed when the parse ends).
+_GIVEN = "_railvib_options_given"
+
+
+class _Store(argparse._StoreAction):
+    """argparse's ``store``, for an option given more than once: one that takes one value is
+    refused (argparse would keep the last value without a word), one that takes several
+    (``nargs`` ``+`` or ``*``) takes the values of every occurrence, in order."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = vars(namespace).setdefault(_GIVEN, set())
+        if self.dest in given:
+            if self.nargs not in ("+", "*"):
+                twice = f"{_shown(getattr(namespace, self.dest))}, then {_shown(values)}"
+                raise argparse.ArgumentError(self, f"given twice ({twice}); it takes one value")
+            values = [*getattr(namespace, self.dest), *values]
+        given.add(self.dest)
+        setattr(namespace, self.dest, values)
+
+
+def _shown(value: object) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse for railvib's commands (and its scripts): a usage error prints the usage and a
+    one-line message and exits with 2; an option given twice is refused if it takes one value
+    and takes all the values given if it takes several (:class:`_Store`, for every option of
+    every subcommand made with this class)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.register("action", None, _Store)
+        self.register("action", "store", _Store)
+
+    def parse_known_args(self, args=None, namespace=None):
+        namespace, rest = super().parse_known_args(args, namespace)
+        vars(namespace).pop(_GIVEN, None)
+        return namespace, rest
+
+    def error(self, message: str) -> None:  # pragma: no cover - argparse calls exit
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{self.prog.split()[0]}: error: {message}\n")
 
 
 _PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")

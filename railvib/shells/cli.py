@@ -28,6 +28,7 @@ from ..io.models import list_models, load_scenario, models_directory
 from ..physics.bands import BandGrid, nominal_centres
 from .arguments import (
     OPTIONAL_PACKAGES,
+    Parser,
     add_option,
     add_soil,
     add_speed,
@@ -55,17 +56,9 @@ from .uncertainty_cli import run as run_uncertainty
 __all__ = ["main"]
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with exit code 2 and a one-line message for every usage error."""
-
-    def error(self, message: str) -> None:  # pragma: no cover - argparse calls exit
-        self.print_usage(sys.stderr)
-        self.exit(2, f"railvib: error: {message}\n")
-
-
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="railvib", description=__doc__.splitlines()[0])
-    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = Parser(prog="railvib", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_predict_parser(commands)
     commands.add_parser(
         "models",
