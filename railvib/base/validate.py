@@ -41,21 +41,28 @@ def check_choice(name: str, value: object, choices: tuple[str, ...]) -> str:
         listed = " or ".join(f"{choice!r}" for choice in choices)
         allowed = ", ".join(choices)
         raise ArgumentError(
-            f"{name} must be {listed}, got {value!r}", argument=name, value=value, allowed=allowed
+            f"{name} must be {listed}, got {shown(value)}",
+            argument=name,
+            value=value,
+            allowed=allowed,
         )
     return value
 
 
-def _describe(value: object) -> str:
-    return repr(value) if not isinstance(value, np.ndarray) else f"array of shape {value.shape}"
+def shown(value: object) -> str:
+    """``value`` as a message shows it: its ``repr``, a numpy scalar as the Python value it holds
+    (``3.0``, not ``np.float64(3.0)``), an array by its shape."""
+    if isinstance(value, np.ndarray):
+        return f"array of shape {value.shape}"
+    if isinstance(value, np.generic):
+        value = value.item()
+    return repr(value)
 
 
 def check_real(name: str, value: object) -> float:
     """Return ``value`` as a float; refuse booleans, non-numbers and NaN."""
     if isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
-        raise _refused(
-            name, value, "a real number", f"must be a real number, got {_describe(value)}"
-        )
+        raise _refused(name, value, "a real number", f"must be a real number, got {shown(value)}")
     value = float(value)
     if math.isnan(value):
         raise _refused(name, value, "a real number", "must be a real number, got nan")
@@ -110,9 +117,7 @@ def check_int(name: str, value: object, low: int, high: int) -> int:
     """Return ``value`` as an int if it is an integer in [low, high]."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
         allowed = f"[{low}, {high}]"
-        raise _refused(
-            name, value, allowed, f"must be an integer in {allowed}, got {_describe(value)}"
-        )
+        raise _refused(name, value, allowed, f"must be an integer in {allowed}, got {shown(value)}")
     value = int(value)
     if not low <= value <= high:
         allowed = f"[{low}, {high}]"

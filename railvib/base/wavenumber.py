@@ -23,7 +23,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .validate import check_int, check_positive
+from .validate import check_int, check_positive, shown
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -58,8 +58,8 @@ class WavenumberQuadrature:
         check_int("grading_levels", self.grading_levels, 0, 40)
         if self.panel_width >= self.dense_extent:
             raise ValueError(
-                f"panel_width must be below dense_extent = {self.dense_extent!r}, "
-                f"got {self.panel_width!r}"
+                f"panel_width must be below dense_extent = {shown(self.dense_extent)}, "
+                f"got {shown(self.panel_width)}"
             )
 
     def refined(self, factor: int = 2) -> WavenumberQuadrature:

@@ -47,7 +47,7 @@ from ..base.tables import (
     _require,
     _toml_type,
 )
-from ..base.validate import ArgumentError, as_real_array
+from ..base.validate import ArgumentError, as_real_array, shown
 from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints
 from ..physics.soil import HalfSpace, Layer, LayeredSoil
@@ -169,10 +169,10 @@ class Scenario:
             if not math.isclose(value, spacing, rel_tol=1e-9):
                 raise ArgumentError(
                     f"{field_name} must equal the track's sleeper distance "
-                    f"sleeper_spacing = {spacing!r} m, got {value!r} m",
+                    f"sleeper_spacing = {shown(spacing)} m, got {shown(value)} m",
                     argument=field_name,
                     value=value,
-                    allowed=f"{spacing!r} m",
+                    allowed=f"{shown(spacing)} m",
                 )
         if self.source is not None:
             object.__setattr__(self, "source", Path(self.source))

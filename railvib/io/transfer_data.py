@@ -240,7 +240,7 @@ def _transfer_data(path, table, band, quantity, linear, reference, has_std) -> T
     if np.unique(distance).size < 2:
         raise ValueError(
             f"{path}: needs rows at two distances at least (a soil's layering shows in how the "
-            f"transfer changes with distance), got only {distance[0]!r} m"
+            f"transfer changes with distance), got only {float(distance[0])!r} m"
         )
     value = np.array(table["value"], dtype=float)
     level = 20.0 * np.log10(value) if linear else value + 20.0 * math.log10(reference)

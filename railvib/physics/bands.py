@@ -236,8 +236,8 @@ def _as_grid(f: object) -> np.ndarray:
     if not np.all(np.diff(f) > 0.0):
         step = np.flatnonzero(np.diff(f) <= 0.0)[0]
         raise ValueError(
-            f"f must be strictly increasing, got f[{step}] = {f[step]!r} Hz followed by "
-            f"f[{step + 1}] = {f[step + 1]!r} Hz"
+            f"f must be strictly increasing, got f[{step}] = {float(f[step])!r} Hz followed by "
+            f"f[{step + 1}] = {float(f[step + 1])!r} Hz"
         )
     return f
 

@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..base.validate import as_real_array, check_positive
+from ..base.validate import as_real_array, check_positive, shown
 
 __all__ = [
     "AXLE_BOX_ACCELERATION_RANGE",
@@ -144,7 +144,7 @@ class RoughnessSpectrum:
         if np.any(outside):
             raise ValueError(
                 f"wavelength must lie in [{self.shortest:g}, {self.longest:g}] m (the range of "
-                f"{self.name}), got {lam[outside].flat[0]!r}"
+                f"{self.name}), got {float(lam[outside].flat[0])!r}"
             )
         log_lam = np.clip(np.log10(lam), self._log_wavelength[0], self._log_wavelength[-1])
         level = np.interp(log_lam, self._log_wavelength, self.level[::-1])
@@ -156,7 +156,8 @@ def _check_levels(level: np.ndarray, name: str) -> None:
     bad = (level < low) | (level > high)
     if np.any(bad):
         raise ValueError(
-            f"{name}: level must lie in [{low:g}, {high:g}] dB re 1 µm, got {level[bad].flat[0]!r}"
+            f"{name}: level must lie in [{low:g}, {high:g}] dB re 1 µm, "
+            f"got {float(level[bad].flat[0])!r}"
         )
 
 
@@ -221,7 +222,7 @@ def axle_box_loads(acceleration: object, wheelset_mass: float) -> np.ndarray:
     a = check_axle_box_acceleration(acceleration)
     mass = float(wheelset_mass)
     if not (math.isfinite(mass) and mass >= 0.0):
-        raise ValueError(f"wheelset_mass must lie in [0, inf) kg, got {wheelset_mass!r}")
+        raise ValueError(f"wheelset_mass must lie in [0, inf) kg, got {shown(wheelset_mass)}")
     return mass * a
 
 
@@ -230,7 +231,8 @@ def check_axle_box_acceleration(acceleration: object) -> np.ndarray:
     high = AXLE_BOX_ACCELERATION_RANGE[1]
     if np.any(a > high):
         raise ValueError(
-            f"axle_box_acceleration must lie in [0, {high:g}] m/s², got {a[a > high].flat[0]!r}"
+            f"axle_box_acceleration must lie in [0, {high:g}] m/s², "
+            f"got {float(a[a > high].flat[0])!r}"
         )
     return a
 

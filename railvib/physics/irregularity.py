@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..base.validate import as_frequencies, check_non_negative, check_positive, check_range
+from ..base.validate import as_frequencies, check_non_negative, check_positive, check_range, shown
 from .bands import _band_number
 
 __all__ = [
@@ -60,8 +60,8 @@ def _ratio(f: np.ndarray, speed: float, reference_wavelength: float) -> np.ndarr
     if np.any(np.abs(exponent) > 150.0):
         raise ValueError(
             "f must keep the wavelength ratio v_T / (f λ_1) within [1e-150, 1e150], got "
-            f"10^{exponent.flat[np.argmax(np.abs(exponent))]:.0f} (speed = {speed!r} m/s, "
-            f"reference_wavelength = {reference_wavelength!r} m)"
+            f"10^{exponent.flat[np.argmax(np.abs(exponent))]:.0f} (speed = {shown(speed)} m/s, "
+            f"reference_wavelength = {shown(reference_wavelength)} m)"
         )
     return speed / (f * reference_wavelength)
 

@@ -39,7 +39,14 @@ from scipy import special
 from scipy.interpolate import CubicSpline
 
 from ..base.memo import memoize
-from ..base.validate import ArgumentError, as_real_array, check_int, check_positive, check_range
+from ..base.validate import (
+    ArgumentError,
+    as_real_array,
+    check_int,
+    check_positive,
+    check_range,
+    shown,
+)
 from .soil import point_transfer_table  # noqa: F401 - its former home; a soil quantity
 from .support import soil_kernel
 
@@ -74,11 +81,11 @@ class ExcitationPoints:
         check_positive("length", self.length, unit="m")
         if self.length < 2.0 * self.spacing:
             raise ArgumentError(
-                f"length must be at least 2 * spacing = {2 * self.spacing!r} m, "
-                f"got {self.length!r}",
+                f"length must be at least 2 * spacing = {shown(2 * self.spacing)} m, "
+                f"got {shown(self.length)}",
                 argument="length",
                 value=self.length,
-                allowed=f"[{2 * self.spacing!r}, inf) m",
+                allowed=f"[{shown(2 * self.spacing)}, inf) m",
             )
 
     @property

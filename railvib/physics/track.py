@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..base.validate import ArgumentError, check_non_negative, check_positive, check_range
+from ..base.validate import ArgumentError, check_non_negative, check_positive, check_range, shown
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -407,7 +407,8 @@ def _footprint_width(sleeper_length, sleeper_width, spacing: float, width: float
     )
     if not width > top_width:
         raise ArgumentError(
-            f"width must exceed the sleeper footprint per length {top_width:g} m, got {width!r} m",
+            f"width must exceed the sleeper footprint per length {top_width:g} m, "
+            f"got {shown(width)} m",
             argument="width",
             value=width,
             allowed=f"({top_width:g}, inf) m",

@@ -21,6 +21,7 @@ from ..base.validate import (
     as_real_array,
     check_int,
     check_positive,
+    shown,
 )
 
 
@@ -64,15 +65,17 @@ class Vehicle:
         check_int("cars", self.cars, 1, 1000)
         if self.bogie_distance <= self.bogie_axle_distance:
             raise ArgumentError(
-                f"bogie_distance must exceed bogie_axle_distance = {self.bogie_axle_distance!r} m, "
-                f"got {self.bogie_distance!r} m",
+                "bogie_distance must exceed bogie_axle_distance = "
+                f"{shown(self.bogie_axle_distance)} m, "
+                f"got {shown(self.bogie_distance)} m",
                 argument="bogie_distance",
                 value=self.bogie_distance,
             )
         if self.bogie_distance + self.bogie_axle_distance > self.car_length:
             raise ArgumentError(
                 "car_length must be at least bogie_distance + bogie_axle_distance = "
-                f"{self.bogie_distance + self.bogie_axle_distance!r} m, got {self.car_length!r} m",
+                f"{shown(self.bogie_distance + self.bogie_axle_distance)} m, "
+                f"got {shown(self.car_length)} m",
                 argument="car_length",
                 value=self.car_length,
             )

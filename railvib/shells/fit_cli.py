@@ -42,7 +42,7 @@ def add_parser(commands) -> None:
         "fit-soil",
         help="fit a layered soil to measured transfer functions",
         description="Fit 1-3 layers over a half-space to measured hammer-impact transfer "
-        "functions (paper section 5.2): fitted values, 90 %% intervals, misfit.",
+        "functions (paper section 5.2): fitted values, 90 % intervals, misfit.",
     )
     fit.add_argument("data", type=Path, help="CSV of measured transfer functions")
     fit.add_argument("--dispersion", type=Path, help="CSV of a measured Rayleigh dispersion curve")

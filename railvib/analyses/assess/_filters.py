@@ -69,7 +69,7 @@ import math
 import numpy as np
 from scipy import signal
 
-from ...base.validate import as_real_array, check_range
+from ...base.validate import as_real_array, check_range, shown
 
 __all__ = [
     "KBFRunning",
@@ -313,7 +313,8 @@ class KBFRunning:
             raise ValueError(f"state must have shape ({self.STATE_SIZE},), got {x.shape}")
         if x[6] < 0.0 or x[7] < 0.0:
             raise ValueError(
-                f"state: mean square and maximum must lie in [0, inf), got {x[6]!r}, {x[7]!r}"
+                "state: mean square and maximum must lie in [0, inf), got "
+                f"{float(x[6])!r}, {float(x[7])!r}"
             )
         self._zi = x[:6].reshape(3, 2).copy()
         self._mean_square = float(x[6])
@@ -355,9 +356,9 @@ class KBFRunning:
             If ``sample`` is not a finite real number.
         """
         if isinstance(sample, bool) or not isinstance(sample, int | float | np.floating):
-            raise ValueError(f"sample must be a real number (m/s), got {sample!r}")
+            raise ValueError(f"sample must be a real number (m/s), got {shown(sample)}")
         if not math.isfinite(sample):
-            raise ValueError(f"sample must be finite (m/s), got {sample!r}")
+            raise ValueError(f"sample must be finite (m/s), got {shown(sample)}")
         return self._step(float(sample))
 
     def _step(self, x: float) -> float:

@@ -14,6 +14,7 @@ from ...base.validate import (
     as_real_array,
     check_positive,
     check_range,
+    shown,
 )
 from ._cache import cache_key, transfer_cache
 from ._dispersion import fundamental_wavenumber
@@ -570,7 +571,7 @@ class LayeredSoil(_SoilMethods):
                 raise ValueError(
                     f"{method} of a LayeredSoil needs damping >= {_MIN_QUADRATURE_DAMPING:g} in "
                     f"every layer and the half-space (the real-axis quadrature must resolve the "
-                    f"mode poles), got damping={material.damping!r} in {where}"
+                    f"mode poles), got damping={shown(material.damping)} in {where}"
                 )
 
     def _compliance(self, xi, omega):
