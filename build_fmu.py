@@ -340,7 +340,9 @@ def cross_check(fmu: Path, directory: Path) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    from railvib.shells.arguments import Parser  # exit 2; an option given twice is refused
+
+    parser = Parser(
         description="Build dist/RailVib.fmu; with --run, simulate it with fmpy and print the "
         "one-third-octave band table."
     )
@@ -381,17 +383,41 @@ def _parser() -> argparse.ArgumentParser:
         help="also write a tool-chain validation submission in the FMI cross-check layout "
         "below DIR (the FMU, a reference result computed by railvib, .opt, ReadMe) and check it",
     )
-    parser.add_argument("--scenario", default=None, help="scenario name (default: standard)")
-    parser.add_argument("--speed-kmh", type=float, default=None, help="train speed, km/h")
-    parser.add_argument("--scatter", type=float, default=None, help="stiffness scatter q, 1")
-    parser.add_argument("--distance", type=float, default=None, help="distance from track, m")
-    parser.add_argument("--wheelset-mass", type=float, default=None, help="kg (0 = scenario)")
-    parser.add_argument("--axle-load", type=float, default=None, help="N (0 = scenario)")
-    parser.add_argument(
-        "--realisations", type=int, default=None, help="0 = expectation, n = Monte-Carlo"
-    )
-    parser.add_argument("--seed", type=int, default=None, help="Monte-Carlo seed")
+    for option, _, kind, text in RUN_OPTIONS:
+        parser.add_argument(option, type=kind, default=None, help=f"with --run: {text}")
     return parser
+
+
+#: The options of --run: (option, FMU parameter, type, help); each is checked before any work
+#: as the FMU checks its parameter (its range, in km/h for --speed-kmh).
+RUN_OPTIONS = (
+    ("--scenario", "scenario", str, "scenario name (default: standard)"),
+    ("--speed-kmh", "train_speed", float, "train speed, km/h"),
+    ("--scatter", "stiffness_scatter", float, "stiffness scatter q, 1"),
+    ("--distance", "distance", float, "distance from track, m"),
+    ("--wheelset-mass", "wheelset_mass", float, "kg (0 = scenario)"),
+    ("--axle-load", "axle_load", float, "N (0 = scenario)"),
+    ("--realisations", "realisations", int, "0 = expectation, n = Monte-Carlo"),
+    ("--seed", "seed", int, "Monte-Carlo seed"),
+)
+
+
+def run_start_values(arguments: argparse.Namespace) -> dict[str, object]:
+    """The FMU's start values of the --run options given, checked before any work as the FMU
+    checks them (railvib_fmu_spec.check_start_values: the option and the value as the user
+    gave them, the range in the option's unit); an option of --run without --run is refused."""
+    given = {
+        name: (option, getattr(arguments, option[2:].replace("-", "_")))
+        for option, name, _, _ in RUN_OPTIONS
+        if getattr(arguments, option[2:].replace("-", "_")) is not None
+    }
+    if given and not arguments.run:
+        raise ValueError(f"{next(iter(given.values()))[0]} is an option of --run")
+    if str(SOURCE) not in sys.path:
+        sys.path.insert(0, str(SOURCE))
+    from railvib_fmu_spec import check_start_values
+
+    return check_start_values(given)
 
 
 def _cross_check_without_tables(arguments) -> int:
@@ -409,6 +435,11 @@ def _cross_check_without_tables(arguments) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     arguments = _parser().parse_args(argv)
+    try:
+        start_values = run_start_values(arguments)
+    except ValueError as error:  # a refused option: before anything is built
+        print(f"build_fmu.py: error: {error}", file=sys.stderr)
+        return 2
     if arguments.host_env:
         try:
             environment = host_environment()
@@ -436,21 +467,6 @@ def main(argv: list[str] | None = None) -> int:
             return status
     if not arguments.run:
         return 0
-    start_values: dict[str, object] = {}
-    if arguments.speed_kmh is not None:
-        start_values["train_speed"] = arguments.speed_kmh / 3.6
-    for option, name in (
-        ("scenario", "scenario"),
-        ("scatter", "stiffness_scatter"),
-        ("distance", "distance"),
-        ("wheelset_mass", "wheelset_mass"),
-        ("axle_load", "axle_load"),
-        ("realisations", "realisations"),
-        ("seed", "seed"),
-    ):
-        value = getattr(arguments, option)
-        if value is not None:
-            start_values[name] = value
     return run(fmu, start_values)
 
 

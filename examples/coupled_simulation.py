@@ -14,15 +14,22 @@ the PNG atomically (a temporary file in the same folder, then renamed) and print
 transmissibility peaks: at the building's natural frequency.
 
 The FMUs are built first when missing (or with ``--rebuild``): ``build_fmu.py`` for RailVib and
-``examples/building/build_building_fmu.py`` for the building, both into ``dist/``.
+``examples/building/build_building_fmu.py`` for the building, both into ``dist/``. Before any of
+that, the options are checked as the FMUs check their parameters (exit 2, naming the option and
+its range) and the packages it needs are looked for (all missing ones named at once, with the
+extras of railvib that install them); should an FMU still refuse a step, the run ends (exit 1)
+with that FMU's own message, not libcosim's bare status.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import importlib.util
 import json
 import math
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -33,6 +40,101 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 DIST = ROOT / "dist"
 NANOSECONDS = 1_000_000_000
+#: The packages the example needs besides numpy and scipy, with the extra of railvib that
+#: installs each.
+PACKAGES = {"libcosimpy": "cosim", "fmpy": "fmu", "pythonfmu": "fmu", "matplotlib": "plot"}
+
+
+class SimulationError(RuntimeError):
+    """The co-simulation stopped: libcosim's status with the FMUs' own messages."""
+
+
+def missing_packages(packages: dict[str, str] = PACKAGES) -> str | None:
+    """The message naming every missing package and the extras that install them, or None."""
+    missing = [name for name in packages if importlib.util.find_spec(name) is None]
+    if not missing:
+        return None
+    extras = ",".join(dict.fromkeys(packages[name] for name in missing))
+    which = "which is" if len(missing) == 1 else "which are"
+    return (
+        f"{Path(__file__).name} needs {', '.join(missing)}, {which} not installed: "
+        f"pip install 'railvib[{extras}]'"
+    )
+
+
+def checked_values(arguments: argparse.Namespace) -> tuple[dict, dict]:
+    """The start values of RailVib.fmu and Building.fmu, checked as the FMUs check them (the
+    option and the value as given, the range in the option's unit), and the run's own options;
+    ValueError for the first refused one."""
+    for folder in (ROOT / "fmu_src", HERE / "building"):
+        if str(folder) not in sys.path:
+            sys.path.insert(0, str(folder))
+    from building_fmu import PARAMETERS
+    from railvib_fmu_spec import check_start_values
+
+    from railvib.base.validate import check_range
+
+    railvib_values = check_start_values(
+        {
+            "scenario": ("--scenario", arguments.scenario),
+            "train_speed": ("--speed-kmh", arguments.speed_kmh),
+            "distance": ("--distance", arguments.distance),
+            "seed": ("--seed", arguments.seed),
+            "passage_start": ("--passage-start", arguments.passage_start),
+        }
+    )
+    building_values = {}
+    for option, name in (
+        ("--natural-frequency", "natural_frequency"),
+        ("--damping-ratio", "damping_ratio"),
+    ):
+        _, low, high, unit, _ = PARAMETERS[name]
+        value = getattr(arguments, name)
+        building_values[name] = check_range(
+            option, value, low, high, unit="" if unit == "1" else unit
+        )
+    step, stop = arguments.step, arguments.stop_time
+    check_range("--step", step, 1e-9, 1.0, unit="s")  # libcosim counts whole nanoseconds
+    check_range("--stop-time", stop, step, 3600.0, unit="s")
+    if arguments.out.suffix.lower() != ".png":
+        raise ValueError(f"--out must end in .png, got {str(arguments.out)!r}")
+    return railvib_values, building_values
+
+
+@contextlib.contextmanager
+def fmu_messages():
+    """Collect what libcosim and the FMUs write to the process's stdout and stderr (file
+    descriptors 1 and 2: libcosim logs the FMUs' messages to stdout) while the block runs;
+    yields a list that holds the text afterwards."""
+    captured: list[str] = []
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        for fd in saved:
+            os.dup2(sink.fileno(), fd)
+        try:
+            yield captured
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            for fd, original in saved.items():
+                os.dup2(original, fd)
+                os.close(original)
+            sink.seek(0)
+            captured.append(sink.read().decode("utf-8", "replace"))
+
+
+def fmu_errors(text: str) -> list[str]:
+    """The FMUs' own error messages in libcosim's log ``text``, in order, each once (and not
+    one that a later message repeats, as a refused step repeats the refused value's)."""
+    found = re.findall(r"\[FMI status=(?:error|fatal)[^\]]*\]\s*(.*)", text)
+    unique = list(dict.fromkeys(message.strip() for message in found))
+    return [
+        message
+        for i, message in enumerate(unique)  # "railvib: ..." in "railvib: step refused: ..."
+        if not any(message.partition(": ")[2] in later for later in unique[i + 1 :])
+    ]
 
 
 def _has_variable(fmu: Path, name: str) -> bool:
@@ -136,16 +238,27 @@ def simulate(
     house_names = ("v_base", "v_floor", "a_floor")
     house_references = [variables[house][name].reference for name in house_names]
 
-    records = []
+    records, stopped_at = [], None
     steps = stop_ns // step_ns
-    for _ in range(steps):
-        if not execution.step():
-            raise RuntimeError(f"libcosim failed at t = {execution.status().current_time} ns")
-        t = execution.status().current_time / NANOSECONDS
-        records.append(
-            [t, observer.last_real_values(train, [ground])[0]]
-            + list(observer.last_real_values(house, house_references))
+    with fmu_messages() as log:
+        for _ in range(steps):
+            if not execution.step():
+                stopped_at = execution.status().current_time / NANOSECONDS
+                break
+            t = execution.status().current_time / NANOSECONDS
+            records.append(
+                [t, observer.last_real_values(train, [ground])[0]]
+                + list(observer.last_real_values(house, house_references))
+            )
+    if stopped_at is not None:  # the FMUs' own messages instead of libcosim's log
+        from libcosimpy._internal import get_last_error_message
+
+        said = "; ".join(fmu_errors(log[0])) or "no FMU said why"
+        raise SimulationError(
+            f"the co-simulation stopped at t = {stopped_at:g} s "
+            f"(libcosim: {get_last_error_message().strip()}): {said}"
         )
+    sys.stderr.write(log[0])  # what libcosim and the FMUs said on the way (warnings)
     execution.stop()
     table = np.array([[0.0] * 5] + records)
     names = ("time", "v_ground", *house_names)
@@ -251,7 +364,9 @@ def summary(result: dict, *, natural_frequency: float, passage_start: float) -> 
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    from railvib.shells.arguments import Parser  # exit 2; an option given twice is refused
+
+    parser = Parser(description=__doc__.splitlines()[0])
     parser.add_argument("--railvib", type=Path, default=DIST / "RailVib.fmu")
     parser.add_argument("--building", type=Path, default=DIST / "Building.fmu")
     parser.add_argument("--rebuild", action="store_true", help="build both FMUs first")
@@ -267,26 +382,30 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=HERE / "coupled_simulation.png")
     parser.add_argument("--json", type=Path, default=None, help="write the summary here")
     arguments = parser.parse_args(argv)
+    name = Path(__file__).name
+    problem = missing_packages()
+    if problem is not None:
+        print(f"{name}: error: {problem}", file=sys.stderr)
+        return 2
+    try:
+        railvib_values, building_values = checked_values(arguments)
+    except ValueError as error:
+        print(f"{name}: error: {error}", file=sys.stderr)
+        return 2
 
     build_missing(arguments.railvib, arguments.building, rebuild=arguments.rebuild)
-    speed = arguments.speed_kmh / 3.6
-    result = simulate(
-        arguments.railvib,
-        arguments.building,
-        stop_time=arguments.stop_time,
-        step=arguments.step,
-        railvib_values={
-            "scenario": arguments.scenario,
-            "train_speed": speed,
-            "distance": arguments.distance,
-            "seed": arguments.seed,
-            "passage_start": arguments.passage_start,
-        },
-        building_values={
-            "natural_frequency": arguments.natural_frequency,
-            "damping_ratio": arguments.damping_ratio,
-        },
-    )
+    try:
+        result = simulate(
+            arguments.railvib,
+            arguments.building,
+            stop_time=arguments.stop_time,
+            step=arguments.step,
+            railvib_values=railvib_values,
+            building_values=building_values,
+        )
+    except SimulationError as error:
+        print(f"{name}: error: {error}", file=sys.stderr)
+        return 1
     title = (
         f"{arguments.scenario}: train at {arguments.speed_kmh:g} km/h, building at "
         f"{arguments.distance:g} m (f_n = {arguments.natural_frequency:g} Hz, "

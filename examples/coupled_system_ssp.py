@@ -83,20 +83,43 @@ def write_ssp(path: Path | str, railvib_fmu: Path | str, building_fmu: Path | st
     return path
 
 
+def check_arguments(arguments: argparse.Namespace) -> None:
+    """Refuse, before anything is written, an FMU file that is missing or not an FMU and an
+    output that is not a ``.ssp`` file (ValueError)."""
+    for option, fmu in (("--railvib", arguments.railvib), ("--building", arguments.building)):
+        if not fmu.is_file():
+            raise ValueError(
+                f"{option} {str(fmu)!r} is missing: build it first (python build_fmu.py; "
+                "python examples/building/build_building_fmu.py)"
+            )
+        if not _is_fmu(fmu):
+            raise ValueError(
+                f"{option} must be an FMU (a zip with modelDescription.xml), got {str(fmu)!r}"
+            )
+    if arguments.out.suffix.lower() != ".ssp":
+        raise ValueError(f"--out must end in .ssp, got {str(arguments.out)!r}")
+
+
+def _is_fmu(path: Path) -> bool:
+    if not zipfile.is_zipfile(path):
+        return False
+    with zipfile.ZipFile(path) as archive:
+        return "modelDescription.xml" in archive.namelist()
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    from railvib.shells.arguments import Parser  # exit 2; an option given twice is refused
+
+    parser = Parser(description=__doc__.splitlines()[0])
     parser.add_argument("--railvib", type=Path, default=DIST / "RailVib.fmu")
     parser.add_argument("--building", type=Path, default=DIST / "Building.fmu")
     parser.add_argument("--out", type=Path, default=DIST / "CoupledSystem.ssp")
     arguments = parser.parse_args(argv)
-    for fmu in (arguments.railvib, arguments.building):
-        if not fmu.is_file():
-            print(
-                f"{fmu} is missing: build it first (python build_fmu.py; "
-                "python examples/building/build_building_fmu.py)",
-                file=sys.stderr,
-            )
-            return 2
+    try:
+        check_arguments(arguments)
+    except ValueError as error:
+        print(f"{Path(__file__).name}: error: {error}", file=sys.stderr)
+        return 2
     print(f"wrote {write_ssp(arguments.out, arguments.railvib, arguments.building)}")
     return 0
 

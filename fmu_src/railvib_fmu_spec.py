@@ -2,10 +2,11 @@
 
 One table (:data:`PARAMETERS`, :data:`OUTPUTS`) drives the slave's variable registration and
 the attributes that pythonfmu 0.7 cannot write itself (``unit``, ``min``, ``max``,
-``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``). It holds FMI metadata only: each
+``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``). It holds FMI metadata: each
 parameter names the case argument it maps to, and its range (min/max) and the check of its
 values, with their messages, are the case layer's (``railvib.engine.case.FMU_LIMITS``,
-``check_fmu_argument``), the same that :func:`railvib.fmu_case` applies.
+``check_fmu_argument``), the same that :func:`railvib.fmu_case` applies; :func:`check_start_values`
+applies them to a host's start values before it starts (``build_fmu.py --run``, the examples).
 
 Kept apart from ``railvib_fmu.py`` so that the build script, the tests and the README table can
 read the interface without importing pythonfmu's slave machinery; the module name is unique so
@@ -475,3 +476,68 @@ def decorate_fmi3(root: Element) -> Element:
         for key, value in extra.get(variable.get("name"), {}).items():
             variable.set(key, value)
     return root
+
+
+def check_start_values(given: dict[str, tuple[str, object]]) -> dict[str, object]:
+    """A host's start values, checked as the FMU checks its parameters, before any work.
+
+    For ``build_fmu.py --run`` and the examples, which take the FMU's parameters as options:
+    a value the FMU would refuse is refused here, before anything is built or simulated,
+    naming the option and the value as the user gave them.
+
+    Parameters
+    ----------
+    given : dict
+        FMU variable name -> (the option as the user wrote it, e.g. ``"--speed-kmh"``, and
+        its value in the option's unit: km/h for an option ending in ``-kmh``, else the
+        variable's SI unit).
+
+    Returns
+    -------
+    dict
+        The start values by variable name, SI (``train_speed`` in m/s).
+
+    Raises
+    ------
+    railvib.ArgumentError
+        Naming the option, the value as given and the allowed range in the option's unit
+        (the FMU's range; a train speed also below 0.85 of the scenario's slowest shear-wave
+        velocity; a scenario among the bundled ones).
+    """
+    from railvib.engine.case import Limits, bundled_scenario, check_subsonic
+
+    values: dict[str, object] = {}
+    for name, (option, value) in given.items():
+        limits = PARAMETER[name].limits
+        if limits is None:  # a String parameter: the scenario is checked below
+            values[name] = value
+        elif option.endswith("-kmh"):  # the FMU's m/s range, in km/h
+            shown = Limits(limits.low * 3.6, limits.high * 3.6, "km/h")
+            values[name] = shown.check(option, value) / 3.6
+        else:
+            values[name] = limits.check(option, value)
+    if "scenario" in given:
+        option, name = given["scenario"]
+        scenario = _checked(option, "scenario", lambda: bundled_scenario(name))
+    else:
+        scenario = bundled_scenario(PARAMETER["scenario"].start)
+    if "train_speed" in given:
+        option, value = given["train_speed"]
+        unit = "km/h" if option.endswith("-kmh") else "m/s"
+        check_subsonic(float(value), scenario.soil, name=option, unit=unit)
+    return values
+
+
+def _checked(option: str, argument: str, check):
+    """``check()``, its refusal of ``argument`` restated for the ``option`` the user gave."""
+    from railvib.engine.case import ArgumentError
+
+    try:
+        return check()
+    except ArgumentError as error:
+        message = str(error)
+        if message.startswith(argument):
+            message = option + message[len(argument) :]
+        raise ArgumentError(
+            message, argument=option, value=error.value, allowed=error.allowed
+        ) from None

@@ -166,3 +166,79 @@ def test_coupled_example_runs_and_the_building_responds_at_its_natural_frequency
     assert summary["transmissibility_peak"] > 3.0  # 1 / (2 zeta) = 10 for the exact oscillator
     assert summary["KB_Fmax_ground"] > 0.0 and summary["KB_Fmax_floor"] > 0.0  # DIN 4150-2
     assert "KB_Fmax" in completed.stdout
+
+
+#: (options, what the message says): refused before anything is built (issue 29: each ended in
+#: "RuntimeError: libcosim failed at t = 0 ns" without the FMU's message).
+COUPLED_REFUSALS = [
+    (["--distance", "-5"], "--distance must lie in [1, 200] m, got -5.0"),
+    (["--natural-frequency", "0"], "--natural-frequency must lie in [0.1, 200] Hz, got 0.0"),
+    (["--scenario", "sitew"], "--scenario must be one of the bundled scenarios"),
+    (["--speed-kmh", "500"], "--speed-kmh must lie in [3.6, 360] km/h, got 500.0"),
+    (["--distance", "10", "--distance", "20"], "argument --distance: given twice (10, then 20)"),
+]
+
+
+@pytest.mark.parametrize(("options", "message"), COUPLED_REFUSALS)
+def test_the_coupled_example_checks_its_options_before_any_work(tmp_path, options, message):
+    missing = [tmp_path / "RailVib.fmu", tmp_path / "Building.fmu"]  # built if it got that far
+    arguments = [COUPLED, "--railvib", missing[0], "--building", missing[1], *options]
+    completed = run_fresh(arguments, tmp_path, timeout=120)
+    assert completed.returncode == 2, completed.stdout + completed.stderr
+    assert f"coupled_simulation.py: error: {message}" in completed.stderr
+    assert "Traceback" not in completed.stderr
+    assert not any(path.exists() for path in missing)
+
+
+def test_the_coupled_example_names_every_missing_package_and_its_extra(tmp_path):
+    hide = "import sys, runpy; sys.modules['libcosimpy'] = sys.modules['matplotlib'] = None; "
+    run = f"sys.argv = ['c.py']; runpy.run_path({str(COUPLED)!r}, run_name='__main__')"
+    completed = run_fresh(["-c", hide + run], tmp_path, timeout=120)
+    assert completed.returncode == 2, completed.stderr
+    assert (
+        "coupled_simulation.py needs libcosimpy, matplotlib, which are not installed: "
+        "pip install 'railvib[cosim,plot]'"
+    ) in completed.stderr
+    assert "Traceback" not in completed.stderr and "ModuleNotFoundError" not in completed.stderr
+
+
+def test_a_refused_step_ends_the_coupled_run_with_the_fmus_own_message(railvib, building, tmp_path):
+    """Where an FMU refuses a step (values set past the example's own checks), the run names
+    libcosim's status and the FMU's own message, not a bare "libcosim failed at t = 0 ns"."""
+    pytest.importorskip("libcosimpy", reason="the coupled example needs libcosimpy")
+    script = (
+        "import sys; from pathlib import Path\n"
+        f"sys.path.insert(0, {str(EXAMPLES)!r})\n"
+        "from coupled_simulation import SimulationError, simulate\n"
+        "for values in ({'railvib_values': {'distance': -5.0}},\n"
+        "               {'building_values': {'natural_frequency': 0.0}}):\n"
+        "    try:\n"
+        f"        simulate(Path({str(railvib)!r}), Path({str(building)!r}), stop_time=0.01,"
+        " **values)\n"
+        "    except SimulationError as error:\n"
+        "        print(error)\n"
+    )
+    completed = run_fresh(["-c", script], tmp_path, timeout=300)
+    assert completed.returncode == 0, completed.stderr
+    railvib_line, building_line = completed.stdout.strip().splitlines()
+    assert railvib_line.startswith("the co-simulation stopped at t = 0 s (libcosim: ")
+    assert "railvib: step refused at t = 0 s: distance must lie in [1, 200] m, got -5.0" in (
+        railvib_line
+    )
+    assert "building: step refused: natural_frequency = 0.0 refused: outside its range" in (
+        building_line
+    )
+
+
+def test_the_ssp_example_checks_its_files_before_writing(tmp_path):
+    script = EXAMPLES / "coupled_system_ssp.py"
+    not_an_fmu = tmp_path / "RailVib.fmu"
+    not_an_fmu.write_text("not a zip")
+    completed = run_fresh([script, "--railvib", not_an_fmu, "--out", tmp_path / "s.ssp"], tmp_path)
+    assert completed.returncode == 2
+    assert "--railvib must be an FMU (a zip with modelDescription.xml)" in completed.stderr
+    completed = run_fresh(
+        [script, "--out", tmp_path / "s.txt", "--out", tmp_path / "t.ssp"], tmp_path
+    )
+    assert completed.returncode == 2 and "argument --out: given twice" in completed.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["RailVib.fmu"]

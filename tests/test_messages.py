@@ -129,3 +129,29 @@ def test_a_refused_predict_argument_names_a_numpy_value_plainly():
             scenario="standard", speed=np.float64(30.0), stiffness_scatter=np.float64(2)
         )
     assert str(caught.value) == "stiffness_scatter must lie in [0, 0.95], got 2.0"
+
+
+BUILD_REFUSALS = [
+    (["--run", "--speed-kmh", "500"], "--speed-kmh must lie in [3.6, 360] km/h, got 500.0"),
+    (["--run", "--distance", "-5"], "--distance must lie in [1, 200] m, got -5.0"),
+    (["--run", "--scenario", "sitew"], "--scenario must be one of the bundled scenarios"),
+    (["--run", "--realisations", "100001"], "--realisations must be an integer in [0, 100000]"),
+    (["--speed-kmh", "100"], "--speed-kmh is an option of --run"),
+    (["--run", "--seed", "1", "--seed", "2"], "argument --seed: given twice (1, then 2)"),
+]
+
+
+@pytest.mark.parametrize(("options", "message"), BUILD_REFUSALS)
+def test_build_fmu_checks_its_options_before_it_builds(tmp_path, options, message):
+    """``build_fmu.py --run --speed-kmh 500`` rebuilt the FMU first, then named 138.888 m/s."""
+    destination = tmp_path / "RailVib.fmu"
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "build_fmu.py"), "--dest", str(destination), *options],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert f"build_fmu.py: error: {message}" in result.stderr
+    assert "138.8" not in result.stderr and not destination.exists() and result.stdout == ""
