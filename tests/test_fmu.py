@@ -796,6 +796,25 @@ def test_bad_soil_is_refused(slave, value, fragment):
     assert slave.step() == FMI_DISCARD
 
 
+def test_a_soil_that_would_exhaust_the_memory_is_refused(slave, tmp_path):
+    """Issue 29: a soil file with a half-space damping of 0.001 makes the track's strip tables
+    of the standard grid about 30 GB; the FMU refuses the step (the case layer's memory
+    bound) instead of taking the host with it."""
+    import dataclasses
+
+    from railvib.io.soil_toml import soil_toml
+
+    halfspace = dataclasses.replace(SITE_SOIL.halfspace, damping=0.001)
+    path = tmp_path / "undamped.toml"
+    path.write_text(soil_toml(dataclasses.replace(SITE_SOIL, halfspace=halfspace), "undamped"))
+    slave.set(soil=str(path))
+    slave.initialise()
+    assert slave.step() == FMI_DISCARD
+    message = slave.errors()[-1]
+    assert "railvib.predict refused the parameters" in message
+    assert "more than railvib's limit of 4 GB" in message
+
+
 # ----------------------------------------------------------------------------------------------
 # Builds that cannot share the process are refused, naming both sides (issue 16)
 # ----------------------------------------------------------------------------------------------

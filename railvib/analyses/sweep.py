@@ -48,6 +48,7 @@ from ..physics.passage import BandGrid
 from ..physics.soil import HalfSpace, LayeredSoil
 from .cluster import check_engine, import_distributed, progress_reporter, worker_count
 from .cluster import client as _client
+from .worker_memory import check_tasks, prediction_need
 
 #: Band columns of the tidy table: (CSV name, Prediction attribute), as ``predict --format csv``.
 COLUMNS = (
@@ -377,6 +378,14 @@ def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | Non
         from . import sweep_fmu  # deferred: it imports dask's distributed (the sweep extra)
 
         function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
+    check_tasks(  # a case its worker's memory_limit cannot hold: refused before any runs
+        client,
+        plan.cases,
+        lambda c: prediction_need(
+            case_arguments(c.speed, c.distance, c.stiffness_scatter, plan.settings)
+        ),
+        lambda c: c.describe(plan.scenario),
+    )
     futures = {}
     for group in groups:
         payload = [(c.index, c.speed, c.distance, c.stiffness_scatter) for c in group]
@@ -445,20 +454,25 @@ def run_cases(cases: list[tuple], settings: dict) -> list[tuple[int, dict | None
     return results
 
 
+def case_arguments(speed: float, distance: float, scatter: float, settings: dict) -> dict:
+    """railvib.predict's arguments of one case (a scalar distance)."""
+    return {
+        "scenario": load_scenario(settings["scenario"]),
+        "soil": settings.get("soil"),
+        "speed": speed,
+        "stiffness_scatter": scatter,
+        "distance": distance,
+        "method": settings["method"],
+        "realisations": settings["realisations"],
+        "seed": settings["seed"],
+        "grid": BandGrid(points_per_band=settings["points_per_band"]),
+    }
+
+
 def _evaluate(speed: float, distance: float, scatter: float, settings: dict) -> dict:
     """One case: railvib.predict with a scalar distance; the band columns as arrays."""
 
-    prediction = predict(
-        scenario=load_scenario(settings["scenario"]),
-        soil=settings.get("soil"),
-        speed=speed,
-        stiffness_scatter=scatter,
-        distance=distance,
-        method=settings["method"],
-        realisations=settings["realisations"],
-        seed=settings["seed"],
-        grid=BandGrid(points_per_band=settings["points_per_band"]),
-    )
+    prediction = predict(**case_arguments(speed, distance, scatter, settings))
     values = {name: np.asarray(getattr(prediction, attribute)) for name, attribute in COLUMNS}
     values[LOAD_COLUMN] = np.asarray(prediction.dynamic_load)
     return values

@@ -39,6 +39,7 @@ from ..physics.track import Track
 from ..physics.vehicle import Vehicle
 from .excitation import resolve_excitation
 from .options import FMU_LIMITS, MAX_DISTANCE, MAX_DISTANCES, OPTION, OPTIONS, Limits, defaults
+from .resources import check_prediction
 
 __all__ = [
     "MIN_SPEED",
@@ -208,6 +209,7 @@ def prediction_case(arguments: Mapping[str, object]) -> Case:
         excitation=resolve_excitation(a, n_bands=grid.centres.size),
     )
     np.random.default_rng(a["seed"])  # numpy's own refusal of a seed it cannot use
+    check_prediction(case)  # its estimated memory, before any work (engine.resources)
     return case
 
 

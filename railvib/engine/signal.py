@@ -115,9 +115,12 @@ from .case import (
     with_sampling,
 )
 from .matching import match_bands
+from .resources import check_signal, signal_bytes
 from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
+    SOURCE_LINE_QUADRATURE,
     Arrivals,
     line_statistics,
+    soil_frequencies,
     soil_line_step,
     source_lines,
     source_transfer,
@@ -270,7 +273,8 @@ def passage_signal(
 def passage_signal_case(
     case: SignalCase | Case, *, sampling_rate: float = 1024.0, duration: float | None = None
 ) -> PassageSignal:
-    """The :class:`PassageSignal` of a resolved case (no checks beyond the sampling).
+    """The :class:`PassageSignal` of a resolved case (no checks beyond the sampling and the
+    estimated memory, :func:`check_signal_memory`).
 
     Parameters
     ----------
@@ -285,9 +289,41 @@ def passage_signal_case(
     """
     if isinstance(case, Case):
         case = with_sampling(case, sampling_rate, duration)
+    check_signal_memory(case)
     if not case.reproducible:
         return _passage(case)
     return cached("passage_signal", case, lambda: _passage(case))
+
+
+def check_signal_memory(signal: SignalCase) -> None:
+    """Refuse, before any work, a passage whose estimated memory exceeds the limit
+    (:func:`railvib.engine.resources.check_signal`: its record, its source lines)."""
+    check_signal(signal.case, sampling_rate=signal.sampling_rate, **_memory_sizes(signal))
+
+
+def passage_memory(signal: SignalCase) -> float:
+    """The a-priori bound of the peak memory of the passage ``signal``, bytes
+    (:func:`railvib.engine.resources.signal_bytes`)."""
+    return signal_bytes(signal.case, **_memory_sizes(signal))
+
+
+def passage_samples(signal: SignalCase) -> int:
+    """The number of samples of the passage ``signal`` (of its ``velocity``)."""
+    return _windows(signal).n_out
+
+
+def _memory_sizes(signal: SignalCase) -> dict:
+    """What a passage's memory grows with: its record and output lengths (samples), the
+    frequencies of the soil's work on its source lines and that work's quadrature."""
+    w = _windows(signal)
+    f_source = _lines(w.n_source, w.fs, w.f_top)
+    case = signal.case
+    return {
+        "record": w.n_window,
+        "output": w.n_out,
+        "source_frequencies": soil_frequencies(case.soil, case.distances, f_source, case.points),
+        "quadrature": SOURCE_LINE_QUADRATURE,
+    }
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,7 @@ __all__ = [
     "Arrivals",
     "line_filter",
     "line_statistics",
+    "soil_frequencies",
     "soil_line_step",
     "source_lines",
     "source_transfer",
@@ -181,16 +182,24 @@ def source_transfer(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.nd
 SOURCE_LINE_QUADRATURE = dataclasses.replace(DEFAULT_QUADRATURE, points_per_period=2.0)
 
 
+def soil_frequencies(soil: object, x: np.ndarray, f: np.ndarray, points) -> np.ndarray:
+    """The frequencies (Hz) at which :func:`source_transfer` computes H_S for the source lines
+    ``f``: the lines themselves, or for lines finer than :func:`soil_line_step` that step's
+    nodes over their range."""
+    step = soil_line_step(soil, x, points)
+    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
+        return f
+    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
+    return np.linspace(f[0], f[-1], count)
+
+
 def _transfer_on_lines(soil: object, x: np.ndarray, f: np.ndarray, points):
     """:func:`source_transfer` as a function of a slice of the lines ``f``: on a slow train's
     fine lines the spline is evaluated block by block, never on all lines at once."""
-    step = soil_line_step(soil, x, points)
-    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
-        table = point_transfer_table(soil, x, f, points, SOURCE_LINE_QUADRATURE)
-        return lambda part: table[..., part]
-    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
-    nodes = np.linspace(f[0], f[-1], count)
+    nodes = soil_frequencies(soil, x, f, points)
     table = point_transfer_table(soil, x, nodes, points, SOURCE_LINE_QUADRATURE)
+    if nodes is f:
+        return lambda part: table[..., part]
     spline = CubicSpline(nodes, table, axis=-1)
     return lambda part: spline(f[part])
 

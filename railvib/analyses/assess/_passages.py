@@ -20,7 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...base.validate import check_int, check_non_negative
-from ...engine.signal import passage_signal
+from ...engine.case import signal_case
+from ...engine.resources import check_passages
+from ...engine.signal import passage_samples, passage_signal
 from ._criteria import load_criteria
 from ._evaluation import din_verdict, kb_fti, kb_ftr, statistical_maximum
 from ._filters import kb_f, kb_fmax, v_w_max, vdb_max
@@ -140,6 +142,8 @@ def passage_assessment(
     frequency, criterion = fta.criterion(fta_category, events)
     class_limit = ns.limit(ns_class)
 
+    first_case = signal_case({**signal_arguments, "seed": seed_list[0]})
+    check_passages(len(seed_list), passage_samples(first_case))  # the records, kept together
     first = passage_signal(seed=seed_list[0], **signal_arguments)
     fs = first.sampling_rate
     velocities = _velocities(first, seed_list, signal_arguments, workers, progress)

@@ -22,6 +22,7 @@ from ..assess._criteria import load_criteria
 from ..assess._evaluation import kb_fti, kb_ftr
 from ..assess._filters import kb_f, v_w_max, vdb_max
 from ..cluster import client, import_distributed, worker_count
+from ..worker_memory import check_tasks, sample_need
 
 __all__ = ["BAND_FIELDS", "DISTANCE_FIELDS", "passage_seed", "run", "run_samples"]
 
@@ -103,6 +104,12 @@ def run(items: list[tuple], settings: dict, workers, scheduler, report) -> dict:
     outcomes: dict[int, tuple[dict | None, str | None]] = {}
     with client(distributed, workers, scheduler) as dask_client:
         count = worker_count(dask_client)
+        check_tasks(  # a sample its worker's memory_limit cannot hold: refused before any runs
+            dask_client,
+            items,
+            lambda item: sample_need(item[1], settings["distances"], settings["sampling_rate"]),
+            lambda item: f"sample {item[0]}",
+        )
         futures = {
             dask_client.submit(run_samples, [item], settings, pure=False): item[0] for item in items
         }
