@@ -62,10 +62,10 @@ BESSEL_COPIES = 2.0
 RADIUS_TABLE_COPIES = 8.0
 POINT_TABLE_COPIES = 4.0
 #: Complex (strip nodes × n_f) arrays of the track's strip tables alive at once.
-STRIP_COPIES = 5.0
+STRIP_COPIES = 4.0
 #: Float arrays of a passage's record length alive at once (the single-axle and train records,
 #: their spectra, the match's analysis, the outputs), and of its output length.
-RECORD_COPIES = 18.0
+RECORD_COPIES = 14.0
 OUTPUT_COPIES = 5.0
 #: Float arrays of the stacked records of an assessment's passages alive at once (the records,
 #: KB_F and the weighting filter's output and squares, the FTA and NS 8176 running values).
@@ -75,8 +75,8 @@ ASSESSMENT_COPIES = 8.0
 LINE_TABLE_COPIES = 7.0
 #: Complex (table rows × n_f) arrays of the strip's table over the track's wavenumbers, and
 #: float (table rows × strip nodes) arrays of its quadrature weights.
-TABLE_COPIES = 3.0
-WEIGHT_COPIES = 2.0
+TABLE_COPIES = 2.0
+WEIGHT_COPIES = 2.3
 #: Wavenumber rows of the strip tables and the range of a track's wavenumbers, rad/m (the node
 #: counts barely depend on them: the pole band, the damping and the cut-off set them).
 _STRIP_ROWS = np.array([0.0, 1e-2, 10.0])
