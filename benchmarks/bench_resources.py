@@ -8,7 +8,7 @@ Every case runs in a fresh process (``python benchmarks/bench_resources.py --chi
 ``RAILVIB_MODELS`` set to a copy of ``models/`` without ``tables/``, so that nothing is cached:
 the soil's tables are computed as for a new soil. Printed per case: the input and its value,
 wall-clock and CPU time of the call (s; the process's start and imports not counted), the peak
-resident memory of the process (``ru_maxrss``, MB, the interpreter and its imports included)
+resident memory of the process (VmHWM, MB, the interpreter and its imports included)
 and the case layer's a-priori bound of it (``railvib.engine.resources``, MB), or the refusal and
 how long the call took to refuse. Where the bound, not a declared range, ends an input's range
 (points per band, excitation points, the sampling rate, a passage's duration), the case runs at
@@ -148,6 +148,16 @@ def assessment_bound(seeds: int, arguments: dict) -> float:
     return passages_bytes(seeds, passage_samples(signal_case(arguments)))
 
 
+def peak_bytes() -> float:
+    """This process's peak resident memory: Linux's VmHWM (its own high-water mark; ru_maxrss
+    would also count the resident memory of the parent at the fork), else ru_maxrss."""
+    try:
+        text = Path("/proc/self/status").read_text()
+        return float(text.split("VmHWM:")[1].split()[0]) * 1024
+    except (OSError, IndexError):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0
+
+
 def child(spec: dict) -> dict:
     """Run one case here; its times, peak memory and bound (or its refusal)."""
     if spec.pop("unchecked", False):  # calibration: the bound reported, not applied
@@ -176,18 +186,22 @@ def child(spec: dict) -> dict:
     except ValueError as error:
         return {"refused": str(error), "wall": time.perf_counter() - started}
     started, cpu = time.perf_counter(), time.process_time()
-    if call == "predict":
-        railvib.predict(**arguments)
-    elif call == "passage_signal":
-        railvib.passage_signal(**arguments)
-    else:
-        from railvib.analyses.assess import passage_assessment
+    try:
+        if call == "predict":
+            railvib.predict(**arguments)
+        elif call == "passage_signal":
+            railvib.passage_signal(**arguments)
+        else:
+            from railvib.analyses.assess import passage_assessment
 
-        passage_assessment(seeds=range(seeds), passages_day=120, passages_night=12, **arguments)
+            days = {"passages_day": 120, "passages_night": 12}
+            passage_assessment(seeds=range(seeds), **days, **arguments)
+    except ValueError as error:  # refused by the call itself (an assessment's records)
+        return {"refused": str(error), "wall": time.perf_counter() - started}
     return {
         "wall": time.perf_counter() - started,
         "cpu": time.process_time() - cpu,
-        "peak_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "peak_MB": peak_bytes() / 1e6,
         "bound_MB": estimate / 1e6,
     }
 

@@ -64,7 +64,7 @@ def test_csv_has_one_row_per_verdict(capsys):
 
 BAD = [
     (["--seeds", "1"], ["--seeds", "[2, 10000]", "got 1"]),
-    (["--distance", "-1"], ["--distance", "(0, inf) m", "-1"]),
+    (["--distance", "-1"], ["--distance", "(0, 200] m", "-1"]),
     (["--area", "moon"], ["--area", "residential", "'moon'"]),
     (["--din-table", "x"], ["--din-table", "rail_opnv", "'x'"]),
     (["--passages-day", "-5"], ["--passages-day", "[0, 1920]", "-5"]),
@@ -79,11 +79,24 @@ BAD = [
 ]
 
 
+def _without(argv: list[str], *flags: str) -> list[str]:
+    """``argv`` without the ``flags`` and their values."""
+    out, skip = [], False
+    for item in argv:
+        if skip:
+            skip = False
+        elif item in flags:
+            skip = True
+        else:
+            out.append(item)
+    return out
+
+
 @pytest.mark.parametrize("arguments, expected", BAD)
 def test_bad_input_exits_2_naming_value_and_range(arguments, expected, tmp_path, capsys,
                                                   monkeypatch):  # fmt: skip
     monkeypatch.chdir(tmp_path)
-    base = [a for a in CASE if a not in ("--passages-night", "20")]
+    base = _without(CASE, "--passages-night", arguments[0])  # an option is given once
     assert main([*base, *arguments]) == 2
     err = capsys.readouterr().err
     for text in expected:

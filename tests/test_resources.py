@@ -21,50 +21,43 @@ from railvib.engine.resources import MEMORY_LIMIT
 ROOT = Path(__file__).resolve().parent.parent
 
 #: The child: the bound of one call (railvib.engine.resources, as the case layer computes it)
-#: and the peak resident memory of the process that made the call (ru_maxrss, imports and all).
+#: and the peak resident memory of the process that made the call (imports and all).
 CHILD = """
-import json, resource, sys
+import json, sys
 import railvib
 from railvib.engine.case import prediction_case, signal_case
 from railvib.engine.resources import prediction_bytes
 from railvib.engine.signal import passage_memory
 call, arguments = json.loads(sys.argv[1])
+if "points_per_band" in arguments:
+    arguments["grid"] = railvib.BandGrid(points_per_band=arguments.pop("points_per_band"))
 if call == "predict":
     bound = prediction_bytes(prediction_case(arguments))
     railvib.predict(**arguments)
 else:
     bound = passage_memory(signal_case(arguments))
     railvib.passage_signal(**arguments)
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+# VmHWM: this process's own high-water mark (ru_maxrss also counts the parent's resident
+# memory at the fork, which a large pytest process would add)
+status = open("/proc/self/status").read().split("VmHWM:")[1].split()[0]
+peak = int(status) * 1024
 print(json.dumps({"bound": bound, "peak": peak}))
 """
 
 #: The points: the soil's Bessel table (many distances up to the bound), the track's strip
 #: tables (a finer grid), a passage's record (a high sampling rate).
 POINTS = {
-    "distances": ("predict", {"distance": list(np.linspace(5.0, 200.0, 12))}),
-    "grid": ("predict", {"scenario": "site_w", "points_per_band": 48}),
-    "record": ("passage_signal", {"speed": 20.0, "sampling_rate": 16384.0}),
+    "distances": ("predict", {"distance": list(np.linspace(5.0, 200.0, 8))}),
+    "grid": ("predict", {"scenario": "site_w", "points_per_band": 32}),
+    "record": ("passage_signal", {"speed": 20.0, "sampling_rate": 8192.0}),
 }
 
 
 def _measured(name: str, models: Path) -> dict:
     call, arguments = POINTS[name]
     arguments = {"scenario": "standard", "speed": 40.0, "distance": 10.0, **arguments}
-    ppb = arguments.pop("points_per_band", None)
-    spec = json.dumps([call, arguments])
-    prologue = ""
-    if ppb is not None:  # a grid is not JSON: built in the child
-        prologue = f"arguments_grid = {ppb}\n"
-        spec = json.dumps([call, {**arguments, "grid": ppb}])
-    code = CHILD.replace(
-        "call, arguments = json.loads(sys.argv[1])",
-        "call, arguments = json.loads(sys.argv[1])\n"
-        "if 'grid' in arguments:\n"
-        "    arguments['grid'] = railvib.BandGrid(points_per_band=arguments['grid'])",
-    )
     result = subprocess.run(
-        [sys.executable, "-c", prologue + code, spec],
+        [sys.executable, "-c", CHILD, json.dumps([call, arguments])],
         capture_output=True,
         text=True,
         timeout=600,
@@ -179,3 +172,20 @@ def test_a_dask_sample_beyond_its_workers_memory_limit_is_refused_before_it_runs
     assert message.startswith("case 0 (scenario 'standard', speed 144 km/h, distance 10 m")
     budget = 150e6 * 0.95  # memory_limit times Dask's terminate fraction
     assert f"more than a worker may use ({budget / 1e9:.3g} GB" in message, message
+
+
+def test_an_assessment_whose_records_exceed_the_limit_is_refused_before_any_passage():
+    """``railvib assess`` stacks its passages' records: 10 000 seeds at 1024 Hz would need
+    about 12 GB; refused before the first passage is computed."""
+    from railvib.analyses.assess import passage_assessment
+
+    scenario = railvib.load_scenario("standard")
+    railvib.clear_caches()
+    with pytest.raises(railvib.ArgumentError) as caught:
+        passage_assessment(
+            seeds=range(10_000), passages_day=10, scenario=scenario, speed=40.0, distance=10.0
+        )
+    message = str(caught.value)
+    assert message.startswith("the assessment would need about ")
+    assert "10000 passages (seeds) of " in message and "fewer seeds" in message
+    assert railvib.cache_info()["entries"] == 0

@@ -380,11 +380,12 @@ def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | Non
         function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
     check_tasks(  # a case its worker's memory_limit cannot hold: refused before any runs
         client,
-        plan.cases,
+        {c.distance: c for c in plan.cases}.values(),  # the memory of a case: its distance
         lambda c: prediction_need(
             case_arguments(c.speed, c.distance, c.stiffness_scatter, plan.settings)
         ),
         lambda c: c.describe(plan.scenario),
+        always=True,  # one estimate per distance: the case layer's 4 GB refusal comes first
     )
     futures = {}
     for group in groups:

@@ -40,12 +40,20 @@ def worker_budget(client) -> float | None:
     return min(limits) * (float(fraction) if fraction else 1.0)
 
 
-def check_tasks(client, tasks: Iterable, need: Callable, describe: Callable) -> None:
+def check_tasks(
+    client, tasks: Iterable, need: Callable, describe: Callable, *, always: bool = False
+) -> None:
     """Refuse (ValueError), before anything is submitted, the first of ``tasks`` whose
-    ``need(task)`` (bytes) exceeds :func:`worker_budget`; ``describe(task)`` names it."""
+    ``need(task)`` (bytes) exceeds :func:`worker_budget`; ``describe(task)`` names it.
+
+    Where the workers may use at least :data:`MEMORY_LIMIT` (or have no limit), nothing is
+    estimated unless ``always``: then ``need`` runs for every task, and the case layer's own
+    refusal above the limit (raised by ``need``) comes before submission too.
+    """
     budget = worker_budget(client)
-    if budget is None or budget >= MEMORY_LIMIT:
+    if (budget is None or budget >= MEMORY_LIMIT) and not always:
         return  # the case layer refuses every prediction and passage above MEMORY_LIMIT
+    budget = min(budget or MEMORY_LIMIT, MEMORY_LIMIT)
     for task in tasks:
         needed = need(task)
         if needed > budget:

@@ -424,15 +424,16 @@ def check_scatter(value: object, *, name: str = "stiffness_scatter") -> float:
 def check_distances(value: object, *, name: str = "distance") -> np.ndarray:
     """Receiver distances (m) as a float array, each in (0, :data:`MAX_DISTANCE`], at most
     :data:`MAX_DISTANCES` of them (the bounds and their reasons: docs/resources.md)."""
-    x = as_real_array(name, value, unit="m", low=0.0, low_open=True)
+    x = as_real_array(name, value, unit="m")
     allowed = OPTION["distance"].allowed
-    if np.any(x > MAX_DISTANCE):
-        far = float(x[x > MAX_DISTANCE].flat[0])
+    outside = (x <= 0.0) | (x > MAX_DISTANCE)
+    if np.any(outside):
+        bad = float(x[outside].flat[0])
+        why = " (the range railvib's model is meant for, docs/resources.md)" if bad > 0 else ""
         raise ArgumentError(
-            f"{name} must lie in {allowed} (the range railvib's model is meant for, "
-            f"docs/resources.md), got {far!r}",
+            f"{name} must lie in {allowed}{why}, got {bad!r}",
             argument=name,
-            value=far,
+            value=bad,
             allowed=allowed,
         )
     if x.size > MAX_DISTANCES:

@@ -69,7 +69,7 @@ RECORD_COPIES = 14.0
 OUTPUT_COPIES = 5.0
 #: Float arrays of the stacked records of an assessment's passages alive at once (the records,
 #: KB_F and the weighting filter's output and squares, the FTA and NS 8176 running values).
-ASSESSMENT_COPIES = 8.0
+ASSESSMENT_COPIES = 14.0
 #: Complex (n_j × lines) arrays of a passage's source lines alive at once (the table on the
 #: soil's step, its spline's coefficients, a block of lines).
 LINE_TABLE_COPIES = 7.0
