@@ -127,7 +127,14 @@ from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: 
 )
 from .sources import dynamic_sources, grid_transfer, quasi_static
 
-__all__ = ["PassageSignal", "passage_signal", "passage_signal_case"]
+__all__ = [
+    "PassageSignal",
+    "check_signal_memory",
+    "passage_memory",
+    "passage_samples",
+    "passage_signal",
+    "passage_signal_case",
+]
 
 #: Ringing time of the track filter and the soil after a source acts, s: the smallest margin
 #: t_m of the passage window, and the margin of the source window.
