@@ -40,7 +40,17 @@ from ..physics.track_types import track_excitation
 from ..physics.vehicle import Vehicle
 from .building import resolve_building
 from .excitation import resolve_excitation
-from .options import DEFAULT_STIFFNESS_SCATTER, FMU_LIMITS, OPTION, OPTIONS, Limits, defaults
+from .options import (
+    DEFAULT_STIFFNESS_SCATTER,
+    FMU_LIMITS,
+    MAX_DISTANCE,
+    MAX_DISTANCES,
+    OPTION,
+    OPTIONS,
+    Limits,
+    defaults,
+)
+from .resources import check_prediction
 
 __all__ = [
     "MIN_SPEED",
@@ -216,6 +226,7 @@ def prediction_case(arguments: Mapping[str, object]) -> Case:
         excitation=resolve_excitation(a, n_bands=grid.centres.size),
     )
     np.random.default_rng(a["seed"])  # numpy's own refusal of a seed it cannot use
+    check_prediction(case)  # its estimated memory, before any work (engine.resources)
     return case
 
 
@@ -451,8 +462,28 @@ def check_scatter(value: object, *, name: str = "stiffness_scatter") -> float:
 
 
 def check_distances(value: object, *, name: str = "distance") -> np.ndarray:
-    """Receiver distances (m) as a float array, each > 0."""
-    return as_real_array(name, value, unit="m", low=0.0, low_open=True)
+    """Receiver distances (m) as a float array, each in (0, :data:`MAX_DISTANCE`], at most
+    :data:`MAX_DISTANCES` of them (the bounds and their reasons: docs/resources.md)."""
+    x = as_real_array(name, value, unit="m")
+    allowed = OPTION["distance"].allowed
+    outside = (x <= 0.0) | (x > MAX_DISTANCE)
+    if np.any(outside):
+        bad = float(x[outside].flat[0])
+        why = " (the range railvib's model is meant for, docs/resources.md)" if bad > 0 else ""
+        raise ArgumentError(
+            f"{name} must lie in {allowed}{why}, got {bad!r}",
+            argument=name,
+            value=bad,
+            allowed=allowed,
+        )
+    if x.size > MAX_DISTANCES:
+        raise ArgumentError(
+            f"{name} must hold at most {MAX_DISTANCES} distances, got {x.size}",
+            argument=name,
+            value=value,
+            allowed=f"at most {MAX_DISTANCES} distances in {allowed}",
+        )
+    return x
 
 
 def check_seed(seed: object, *, name: str = "seed") -> int:

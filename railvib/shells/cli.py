@@ -21,13 +21,14 @@ import numpy as np
 
 from ..base.validate import ArgumentError
 from ..engine.case import check_seed, prediction_case
-from ..engine.options import OPTION
+from ..engine.options import MAX_DISTANCES, OPTION
 from ..engine.predict import predict_case
 from ..io.measured import read_axle_box_csv
 from ..io.models import list_models, load_scenario, models_directory
 from ..physics.bands import BandGrid, nominal_centres
 from .arguments import (
     OPTIONAL_PACKAGES,
+    Parser,
     add_option,
     add_soil,
     add_speed,
@@ -57,17 +58,9 @@ from .uncertainty_cli import run as run_uncertainty
 __all__ = ["main"]
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with exit code 2 and a one-line message for every usage error."""
-
-    def error(self, message: str) -> None:  # pragma: no cover - argparse calls exit
-        self.print_usage(sys.stderr)
-        self.exit(2, f"railvib: error: {message}\n")
-
-
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="railvib", description=__doc__.splitlines()[0])
-    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = Parser(prog="railvib", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_predict_parser(commands)
     commands.add_parser(
         "models",
@@ -102,7 +95,8 @@ def _add_predict_parser(commands) -> None:
         "distance",
         nargs="+",
         default=None,
-        help="distances from the track, m, > 0 (default: the scenario's)",
+        help=f"distances from the track, m, one or more in {OPTION['distance'].allowed}, at "
+        f"most {MAX_DISTANCES} (default: the scenario's)",
     )
     for name in ("method", "realisations", "seed", "support", "pulse_filter"):
         add_option(predict, name)

@@ -24,7 +24,9 @@ import numpy as np
 
 from ...base.validate import check_int
 from ...engine.building import resolve_building
-from ...engine.signal import passage_signal
+from ...engine.case import signal_case
+from ...engine.resources import check_passages
+from ...engine.signal import passage_samples, passage_signal
 from ._criteria import CRITERIA, load_criteria
 from ._evaluation import kb_fti, ratings, statistical_maximum
 from ._filters import kb_f, kb_fmax, v_w_max, vdb_max
@@ -173,6 +175,8 @@ def passage_assessment(
     flow = checked_traffic(passages_day, passages_night, timetable)
     trains = period_trains(flow, criteria)
 
+    first_case = signal_case({**signal_arguments, "seed": seed_list[0]})
+    check_passages(len(seed_list), passage_samples(first_case))  # the records, kept together
     first = passage_signal(seed=seed_list[0], **signal_arguments)
     fs = first.sampling_rate
     records = _records(first, seed_list, signal_arguments, workers, progress)
