@@ -1,6 +1,8 @@
 import sys
 from pathlib import Path
 
+import pytest
+
 # analytic reference solutions live beside the tests, in tests/reference/
 sys.path.insert(0, str(Path(__file__).parent))
 
@@ -13,3 +15,20 @@ def pytest_addoption(parser):
         help="fresh processes of the FMU's two-extraction host case (tests/test_fmu_hosts.py); "
         "20 before an FMU change is called done",
     )
+    parser.addoption(
+        "--dask-repeats",
+        type=int,
+        default=1,
+        help="fresh runs of the README's FMU sweep (tests/test_dask_runs.py); 10 before a change "
+        "of the Dask machinery is called done",
+    )
+
+
+@pytest.fixture(scope="session")
+def built_fmu(tmp_path_factory) -> Path:
+    """RailVib.fmu as ``build_fmu.py`` makes it, built once for the Dask tests (test_sweep.py,
+    test_dask_runs.py), outside the source tree."""
+    pytest.importorskip("fmpy")
+    from fmu_helpers import build_fmu
+
+    return build_fmu(tmp_path_factory.mktemp("dask-fmu") / "RailVib.fmu")

@@ -25,7 +25,7 @@ from railvib.physics.passage import BandGrid  # noqa: E402
 from railvib.shells.cli import main  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from fmu_helpers import ROOT, build_fmu  # noqa: E402
+from fmu_helpers import ROOT  # noqa: E402
 
 SPEEDS = (30.0, 40.0)  # m/s
 DISTANCES = (8.0, 15.0)  # m
@@ -251,11 +251,10 @@ def test_plot_without_matplotlib_is_one_line_and_exit_2(capsys, monkeypatch, tmp
     assert len(error) == 1 and "--plot needs matplotlib" in error[0]
 
 
-def test_fmu_sweep_equals_the_library(tmp_path):
+def test_fmu_sweep_equals_the_library(built_fmu, tmp_path):
     """The same cases through RailVib.fmu (fmpy, one extraction per worker) give the same
     numbers as railvib.predict."""
-    pytest.importorskip("fmpy")
-    fmu = build_fmu(tmp_path / "RailVib.fmu")
+    fmu = built_fmu
     folders = set(Path(tempfile.gettempdir()).glob("railvib-fmu-*"))
     result = railvib.sweep(
         scenario="standard", speed=SPEEDS, distance=DISTANCES[:1], workers=1, fmu=fmu

@@ -19,7 +19,10 @@ a fresh instance of it, freed after its outputs are read. The FMU's outputs are 
 v_dynamic and F_dynamic; a tool-chain validator compares them with the library's sweep.
 
 A case that fails on a worker (an exception, or a worker process that dies) is reported by
-its parameters in :attr:`SweepResult.failures`; the results of the other cases are kept.
+its parameters in :attr:`SweepResult.failures`; the results of the other cases are kept. No
+sweep waits for ever: when the scheduler is unreachable, no worker is running, or nothing
+finishes or runs, for :func:`railvib.analyses.cluster.stall_timeout` seconds (60 by default),
+the cases not completed are reported so, with the cause, and the others kept.
 A script that runs a local cluster must guard its top level with
 ``if __name__ == "__main__":`` (the worker processes are spawned and import it). Requires the
 ``sweep`` extra (``pip install 'railvib[sweep]'``: dask[distributed] and xarray; xarray only for
@@ -46,7 +49,7 @@ from ..engine.predict import predict
 from ..io.models import load_scenario, load_soil, soil_path
 from ..physics.passage import BandGrid
 from ..physics.soil import HalfSpace, LayeredSoil
-from .cluster import check_engine, import_distributed, progress_reporter, worker_count
+from .cluster import check_engine, gather, import_distributed, progress_reporter, worker_count
 from .cluster import client as _client
 
 #: Band columns of the tidy table: (CSV name, Prediction attribute), as ``predict --format csv``.
@@ -98,7 +101,8 @@ class SweepResult:
         Per column (``v_total_m_per_s``, …, ``F_dynamic_N``) an array of shape
         (n_speeds, n_distances, n_scatters, n_bands); NaN only where a case failed.
     failures : dict of int to str
-        Case index → message (naming the case) for every failed case.
+        Case index → message (naming the case, "failed: ..." with the error, or "not
+        completed: ..." with why the run was given up) for every case without a result.
     source : str
         ``"railvib.engine.predict"`` or ``"fmu:<file name>"``.
     """
@@ -368,7 +372,9 @@ def _groups(cases: Sequence[Case], workers: int) -> list[list[Case]]:
 
 
 def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | None, str | None]]:
-    """Submit the groups, collect (values, error) per case index as they complete."""
+    """Submit the groups, collect (values, message) per case index as they complete (message
+    None, ``"failed: ..."`` or ``"not completed: ..."``; :func:`railvib.analyses.cluster.gather`
+    bounds the wait)."""
     workers = worker_count(client)
     groups = _groups(plan.cases, workers)
     if plan.fmu is None:
@@ -376,23 +382,29 @@ def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | Non
     else:
         from . import sweep_fmu  # deferred: it imports dask's distributed (the sweep extra)
 
-        function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
-    futures = {}
+        try:
+            function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
+        except Exception as error:  # a worker's setup: the FMU could not be loaded there
+            message = f"failed: {type(error).__name__}: {error}"
+            return {case.index: (None, message) for case in plan.cases}
+    futures = []
     for group in groups:
         payload = [(c.index, c.speed, c.distance, c.stiffness_scatter) for c in group]
-        future = client.submit(function, payload, arguments, pure=False)
-        futures[future] = group
+        futures.append(client.submit(function, payload, arguments, pure=False))
     outcomes: dict[int, tuple[dict | None, str | None]] = {}
-    report(0, len(plan.cases))
-    for future in distributed.as_completed(futures):
-        group = futures[future]
-        try:
-            results = future.result()
-        except Exception as error:  # the worker died, or the task could not run
-            results = [(c.index, None, f"{type(error).__name__}: {error}") for c in group]
+
+    def each(number: int, outcome: tuple) -> None:
+        results, error = outcome
+        if results is None:  # the task failed as a whole (its worker died, ...)
+            results = [(c.index, None, error) for c in groups[number]]
         for index, values, message in results:
-            outcomes[index] = (values, message)
+            outcomes[index] = (values, None if message is None else f"failed: {message}")
         report(len(outcomes), len(plan.cases))
+
+    report(0, len(plan.cases))
+    _, cause = gather(client, futures, each=each)
+    for case in plan.cases:
+        outcomes.setdefault(case.index, (None, f"not completed: {cause}"))
     return outcomes
 
 
@@ -413,13 +425,13 @@ def _collect(plan: _Plan, outcomes: dict) -> SweepResult:
         source=f"fmu:{plan.fmu.name}" if plan.fmu else "railvib.engine.predict",
     )
     for case in plan.cases:
-        case_values, message = outcomes.get(case.index, (None, "no result was returned"))
+        case_values, message = outcomes.get(case.index, (None, "failed: no result was returned"))
         if message is None:
             bad = [n for n in names if not np.all(np.isfinite(case_values[n]))]
             if bad:
-                message = f"non-finite {', '.join(bad)}"
+                message = f"failed: non-finite {', '.join(bad)}"
         if message is not None:
-            failures[case.index] = f"{case.describe(plan.scenario)} failed: {message}"
+            failures[case.index] = f"{case.describe(plan.scenario)} {message}"
             continue
         where = result._position(case)
         for name in names:

@@ -1,16 +1,21 @@
 """Sweep cases through an FMU with fmpy on Dask workers (``railvib.sweep(..., fmu=PATH)``).
 
 One FMU per worker process: a worker plugin receives the FMU's bytes, extracts them ONCE into
-a temporary folder of its own (removed when the worker closes) and reads the model
-description; every case is then a fresh instance from that one folder, driven by railvib's fmpy
-driver (:mod:`railvib.analyses.fmu_driver`: instantiate, set the parameters in initialisation
-mode, one step, read the outputs, terminate, free). A second extraction folder is never used in
-a process.
+a temporary folder of its own (removed when the worker closes), reads the model description and
+makes and frees one instance, so that the FMU's build loads its own railvib (privately: for
+that moment the process's railvib modules are set aside and the FMU's ``resources/`` are first
+on ``sys.path``) in the plugin's setup, before the worker takes a task; every case is then a
+fresh instance from that one folder, driven by railvib's fmpy driver
+(:mod:`railvib.analyses.fmu_driver`: instantiate, set the parameters in initialisation mode, one
+step, read the outputs, terminate, free). A second extraction folder is never used in a process.
 
-This module is sent to the workers by value (cloudpickle) and imports neither railvib nor
-anything of it, so that in a fresh worker the FMU's Python slave imports the railvib bundled in
-the FMU, not the library's. (A worker that ran library cases before has railvib imported; the
-FMU's slave then shares it.)
+This module imports neither railvib nor anything of it, and the plugin and the task are sent to
+the workers by value (cloudpickle; the task through :class:`railvib.analyses.cluster.by_value`,
+as Dask would pickle it by reference): a worker unpickles them without importing railvib, and
+needs none of its own. (The task used to be pickled by reference: a worker's event loop then
+imported railvib to unpickle the next task while the task thread was loading the build with the
+host's railvib set aside, imported the FMU's copy half-way and failed, ``_DeadlockError``, and
+the worker closed; with every worker gone the sweep waited for ever.)
 """
 
 from __future__ import annotations
@@ -38,9 +43,11 @@ DRIVER_MODULE = "railvib_fmu_driver"
 
 
 class FmuPlugin(WorkerPlugin):
-    """Extracts the FMU once into a worker-local temporary folder (removed on teardown) and
-    loads railvib's fmpy driver (:mod:`railvib.analyses.fmu_driver`, sent as its source: it
-    imports only the standard library and fmpy) under a name of its own."""
+    """Extracts the FMU once into a worker-local temporary folder (removed on teardown), loads
+    railvib's fmpy driver (:mod:`railvib.analyses.fmu_driver`, sent as its source: it imports
+    only the standard library and fmpy) under a name of its own, and loads the FMU's build by
+    making and freeing one instance (setup runs on the worker's event loop before it takes a
+    task: no other thread imports meanwhile). ``failure`` says why a setup failed."""
 
     def __init__(self, name: str, content: bytes, driver_source: str):
         self.name = name
@@ -49,8 +56,17 @@ class FmuPlugin(WorkerPlugin):
         self.folder: str | None = None
         self.model_description = None
         self.driver = None
+        self.failure: str | None = "the FMU was not loaded on this worker"
 
     def setup(self, worker=None) -> None:
+        try:
+            self._load()
+        except Exception as error:
+            self.failure = f"the FMU could not be loaded: {type(error).__name__}: {error}"
+            raise
+        self.failure = None
+
+    def _load(self) -> None:
         from fmpy import extract, read_model_description  # deferred: the fmu extra
 
         self.folder = tempfile.mkdtemp(prefix="railvib-fmu-")
@@ -64,6 +80,10 @@ class FmuPlugin(WorkerPlugin):
             self.driver = types.ModuleType(DRIVER_MODULE)
             sys.modules[DRIVER_MODULE] = self.driver
             exec(compile(self.driver_source, DRIVER_MODULE, "exec"), self.driver.__dict__)
+        with self.driver.Slave(unzipped, self.model_description, "load") as slave:
+            errors = slave.errors()
+        if errors:
+            raise RuntimeError("the FMU refused to load: " + "; ".join(errors))
 
     def teardown(self, worker=None) -> None:
         if self.folder is not None:
@@ -72,8 +92,11 @@ class FmuPlugin(WorkerPlugin):
 
 
 def prepare(client, path: Path, settings: dict):
-    """Register the plugin on every worker; (task function, its settings argument)."""
+    """Register the plugin on every worker; (task function, its settings argument). An error of
+    a worker's setup (the FMU could not be loaded) is raised here."""
     import cloudpickle  # deferred: comes with the sweep extra (dask)
+
+    from .cluster import by_value  # deferred: on the client only (railvib's)
 
     module = __import__(__name__, fromlist=["_"])
     if module.__name__ not in cloudpickle.list_registry_pickle_by_value():
@@ -92,7 +115,7 @@ def prepare(client, path: Path, settings: dict):
         "seed": settings["seed"],
         "soil": settings.get("soil_parameter", ""),
     }
-    return run_fmu_cases, arguments
+    return by_value(run_fmu_cases), arguments
 
 
 def _has_plugin(name: str, dask_worker=None) -> bool:
@@ -104,6 +127,8 @@ def run_fmu_cases(cases: list[tuple], arguments: dict) -> list[tuple[int, dict |
     from distributed import get_worker  # deferred: the sweep extra
 
     plugin = get_worker().plugins[arguments["plugin"]]
+    if plugin.failure is not None:
+        return [(index, None, plugin.failure) for index, *_ in cases]
     results = []
     for index, speed, distance, scatter in cases:
         try:

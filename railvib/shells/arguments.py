@@ -31,6 +31,7 @@ __all__ = [
     "integer",
     "missing_extra",
     "require",
+    "require_packages",
     "train_speed",
     "with_soil",
     "write_atomically",
@@ -104,6 +105,14 @@ OPTIONAL_PACKAGES = {
     "distributed": "sweep",
     "xarray": "sweep",
     "SALib": "uncertainty",
+    "fmpy": "fmu",
+}
+#: What each extra of railvib's installs (pyproject.toml), of the packages above.
+EXTRAS = {
+    "sweep": ("dask", "distributed", "xarray"),
+    "uncertainty": ("dask", "distributed", "SALib"),
+    "plot": ("matplotlib",),
+    "fmu": ("fmpy",),
 }
 
 
@@ -111,6 +120,36 @@ def missing_extra(package: str, extra: str, option: str | None = None) -> str:
     """The one-line message for an optional ``package`` that is not installed."""
     what = f"{option} needs" if option else "this command needs"
     return f"{what} {package}, which is not installed: pip install 'railvib[{extra}]'"
+
+
+def require_packages(command: str, extra: str, packages: dict[str, str | None]) -> None:
+    """Refuse ``command`` (ValueError, exit 2) before any work if any of ``packages`` is
+    missing, naming every missing one at once and the extras that install them all: the
+    command's own ``extra`` for those it has, each package's own extra for the others.
+
+    ``packages`` maps an import name to the option that needs it (None: the command itself).
+    """
+    missing = [name for name in packages if not _installed(name)]
+    if not missing:
+        return
+    extras = [extra] if any(name in EXTRAS[extra] for name in missing) else []
+    for name in missing:
+        if name not in EXTRAS[extra] and OPTIONAL_PACKAGES[name] not in extras:
+            extras.append(OPTIONAL_PACKAGES[name])
+    named = [f"{name} (for {packages[name]})" if packages[name] else name for name in missing]
+    listed = named[0] if len(named) == 1 else f"{', '.join(named[:-1])} and {named[-1]}"
+    verb = "is" if len(named) == 1 else "are"
+    raise ValueError(
+        f"{command} needs {listed}, which {verb} not installed: "
+        f"pip install 'railvib[{','.join(extras)}]'"
+    )
+
+
+def _installed(package: str) -> bool:
+    try:
+        return importlib.util.find_spec(package) is not None
+    except (ImportError, ValueError):
+        return False
 
 
 def require(package: str, option: str) -> None:

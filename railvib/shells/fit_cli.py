@@ -6,7 +6,9 @@ over a half-space to the measured transfer functions of ``hammer.csv`` (format:
 the misfit (``--format json``: the same for machines), writes the soil as a ``models/soils``
 file (``railvib predict --soil site.toml``), the accepted models (``--ensemble``) and a plot of
 measured against fitted transfer functions with the trade-off of the best-resolved pair of
-parameters. Exit codes: 0 done, 2 bad arguments or input (nothing computed or written).
+parameters. Exit codes: 0 done, 1 the fit could not be completed on Dask (a failed or lost
+evaluation: the message says which and why; nothing written), 2 bad arguments or input (nothing
+computed or written).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analyses.cluster import ClusterError, release_processes
 from ..analyses.fit import DEFAULT_BOUNDS, fit_soil
 from ..io.soil_toml import soil_dict, soil_toml
 from ..io.transfer_data import read_dispersion_csv, read_transfer_csv
@@ -27,6 +30,7 @@ from .arguments import (
     check_writable,
     finite,
     integer,
+    require_packages,
     write_atomically,
 )
 from .plotting import save_figure
@@ -135,11 +139,39 @@ def run(args: argparse.Namespace) -> int:
     for option in ("output", "ensemble"):
         if getattr(args, option) is not None:
             check_writable(f"--{option}", getattr(args, option))
+    packages: dict[str, str | None] = {}
+    if args.scheduler is not None or (args.workers or 1) > 1:
+        packages["distributed"] = "--scheduler" if args.scheduler else "--workers"
+    if args.plot is not None:
+        packages["matplotlib"] = "--plot"
+    require_packages("railvib fit-soil", "sweep", packages)
     if args.plot is not None:
         check_plot_path(args.plot)
     data = read_transfer_csv(args.data, bands=args.bands)
     dispersion = read_dispersion_csv(args.dispersion) if args.dispersion is not None else None
-    result = fit_soil(
+    try:
+        result = _fit(args, data, dispersion)
+    except ClusterError as error:
+        print(f"railvib: fit-soil was not completed: {error}; nothing is written", file=sys.stderr)
+        return 1
+    finally:
+        release_processes()
+    if args.plot is not None:
+        plot_fit(result, args.plot)
+    if args.ensemble is not None:
+        write_atomically(args.ensemble, ensemble_json(result))
+    if args.output is not None:
+        write_atomically(args.output, site_toml(result, args.data.name))
+    if args.format == "json":
+        sys.stdout.write(json.dumps(fit_json(result), indent=2) + "\n")
+        print(f"railvib fit-soil: {result.verdict()}", file=sys.stderr)
+    else:
+        sys.stdout.write(fit_table(result))
+    return 0
+
+
+def _fit(args: argparse.Namespace, data, dispersion):
+    return fit_soil(
         data,
         layers=args.layers,
         seed=args.seed,
@@ -159,18 +191,6 @@ def run(args: argparse.Namespace) -> int:
         generations=args.generations,
         progress=not args.no_progress and sys.stderr.isatty(),
     )
-    if args.plot is not None:
-        plot_fit(result, args.plot)
-    if args.ensemble is not None:
-        write_atomically(args.ensemble, ensemble_json(result))
-    if args.output is not None:
-        write_atomically(args.output, site_toml(result, args.data.name))
-    if args.format == "json":
-        sys.stdout.write(json.dumps(fit_json(result), indent=2) + "\n")
-        print(f"railvib fit-soil: {result.verdict()}", file=sys.stderr)
-    else:
-        sys.stdout.write(fit_table(result))
-    return 0
 
 
 def _entry(result, name: str, value: float) -> dict:

@@ -4,8 +4,10 @@
 0.2 0.5 --output sweep.csv`` runs the 24 cases on a local Dask cluster and writes the tidy CSV
 (one row per case × band, unit-named columns as ``railvib predict --format csv``).
 ``--netcdf FILE.nc`` also writes the results through xarray, ``--plot FILE.png`` a band quantity
-over the swept parameters (matplotlib). Exit codes: 0 every case done, 1 some cases failed (the
-message names them; the other cases are written), 2 bad arguments (nothing computed or written).
+over the swept parameters (matplotlib). Exit codes: 0 every case done, 1 some cases failed or
+were not completed (the message names each with its cause: the run is given up when the scheduler
+is unreachable, no worker runs, or nothing finishes or runs for ``railvib.stall-timeout``, 60 s
+by default; the other cases are written), 2 bad arguments (nothing computed or written).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analyses.cluster import release_processes
 from ..analyses.sweep import sweep
 from ..engine.case import check_speed
 from ..io.models import load_scenario
@@ -28,7 +31,7 @@ from .arguments import (
     check_writable,
     finite,
     integer,
-    require,
+    require_packages,
     with_soil,
     write_atomically,
     write_dataset,
@@ -87,9 +90,7 @@ def run(args: argparse.Namespace) -> int:
     for option, path in (("--output", args.output), ("--netcdf", args.netcdf)):
         if path is not None:
             check_writable(option, path)
-    require("distributed", "railvib sweep")
-    if args.netcdf is not None:
-        require("xarray", "--netcdf")
+    _require(args)
     if args.plot is not None:
         check_plot_path(args.plot)
         if args.fmu is not None and args.plot_quantity in ("v_quasi_static", "v_scattered"):
@@ -97,21 +98,10 @@ def run(args: argparse.Namespace) -> int:
     scenario = with_soil(load_scenario(args.scenario), args.soil)
     speeds = _speeds(args, scenario)
     distances = args.distance if args.distance else list(scenario.distances)
-    result = sweep(
-        scenario=args.scenario,
-        speed=speeds,
-        distance=distances,
-        stiffness_scatter=args.scatter,
-        method=args.method,
-        realisations=args.realisations,
-        seed=args.seed,
-        points_per_band=args.points_per_band,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        fmu=args.fmu,
-        progress=not args.no_progress,
-        soil=args.soil,
-    )
+    try:
+        result = _sweep(args, speeds, distances)
+    finally:
+        release_processes()
     if args.plot is not None and args.plot_band is not None:
         _band_index(result, args.plot_band)  # refuse an unknown band before writing anything
     text = result.csv()
@@ -128,12 +118,39 @@ def run(args: argparse.Namespace) -> int:
     if result.failures:
         done = len(result.cases) - len(result.failures)
         print(
-            f"railvib: {len(result.failures)} of {len(result.cases)} cases failed; the results "
-            f"of the other {done} are written",
+            f"railvib: {len(result.failures)} of {len(result.cases)} cases failed or were not "
+            f"completed; the results of the other {done} are written",
             file=sys.stderr,
         )
         return 1
     return 0
+
+
+def _require(args: argparse.Namespace) -> None:
+    """Every optional package the command and its options need, named at once if missing."""
+    options = {"--netcdf": "xarray", "--plot": "matplotlib", "--fmu": "fmpy"}
+    packages: dict[str, str | None] = {"distributed": None}
+    packages.update({package: option for option, package in options.items()
+                     if getattr(args, option[2:]) is not None})  # fmt: skip
+    require_packages("railvib sweep", "sweep", packages)
+
+
+def _sweep(args: argparse.Namespace, speeds: list[float], distances: list[float]):
+    return sweep(
+        scenario=args.scenario,
+        speed=speeds,
+        distance=distances,
+        stiffness_scatter=args.scatter,
+        method=args.method,
+        realisations=args.realisations,
+        seed=args.seed,
+        points_per_band=args.points_per_band,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        fmu=args.fmu,
+        progress=not args.no_progress,
+        soil=args.soil,
+    )
 
 
 def _speeds(args: argparse.Namespace, scenario) -> list[float]:

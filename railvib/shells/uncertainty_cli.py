@@ -7,7 +7,9 @@ verdict with its bootstrap 90 % interval and the most important inputs (``--form
 whole result). ``--output`` writes the band statistics as CSV, ``--samples-output`` one row per
 sample and distance, ``--netcdf`` both through xarray, ``--plot`` the fan chart of the band
 spectra and the KB_Fmax distribution against the limits. Exit codes: 0 every sample done, 1
-some samples failed (named on stderr; the others are written), 2 a bad spec or argument
+some samples failed or were not completed (each named on stderr with its cause: the run is
+given up when the scheduler is unreachable, no worker runs, or nothing finishes or runs for
+``railvib.stall-timeout``, 60 s by default; the others are written), 2 a bad spec or argument
 (nothing computed or written).
 """
 
@@ -20,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analyses.cluster import release_processes
 from ..analyses.uncertainty import uncertainty
 from ..analyses.uncertainty._summary import ranking
 from .arguments import (
@@ -27,7 +30,7 @@ from .arguments import (
     check_plot_path,
     check_writable,
     integer,
-    require,
+    require_packages,
     write_atomically,
     write_dataset,
 )
@@ -69,21 +72,26 @@ def run(args: argparse.Namespace) -> int:
     ):
         if path is not None:
             check_writable(option, path)
-    require("distributed", "railvib uncertainty")
-    require("SALib", "railvib uncertainty")
+    packages: dict[str, str | None] = {"distributed": None, "SALib": None}
     if args.netcdf is not None:
-        require("xarray", "--netcdf")
+        packages["xarray"] = "--netcdf"
+    if args.plot is not None:
+        packages["matplotlib"] = "--plot"
+    require_packages("railvib uncertainty", "uncertainty", packages)
     if args.plot is not None:
         check_plot_path(args.plot)
-    result = uncertainty(
-        args.spec,
-        samples=args.samples,
-        seed=args.seed,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        soil_ensemble=args.soil_ensemble,
-        progress=not args.no_progress,
-    )
+    try:
+        result = uncertainty(
+            args.spec,
+            samples=args.samples,
+            seed=args.seed,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            soil_ensemble=args.soil_ensemble,
+            progress=not args.no_progress,
+        )
+    finally:
+        release_processes()
     if args.format == "json":
         sys.stdout.write(json.dumps(result.payload(), indent=1) + "\n")
     else:
@@ -101,8 +109,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"railvib: {message}", file=sys.stderr)
     if result.failures:
         print(
-            f"railvib: {len(result.failures)} of {result.samples} samples failed; the results "
-            f"of the other {result.succeeded.size} are written",
+            f"railvib: {len(result.failures)} of {result.samples} samples failed or were not "
+            f"completed; the results of the other {result.succeeded.size} are written",
             file=sys.stderr,
         )
         return 1

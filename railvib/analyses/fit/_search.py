@@ -17,8 +17,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, stats
 
+from ..cluster import results
 from ._misfit import Problem, evaluate_scores
 
+#: A task of the fit in words, one and many (for the message of a run not completed).
+BATCHES = ("batch of candidates", "batches of candidates")
+EVALUATIONS = ("model evaluation", "model evaluations")
 #: Candidates per generation per free parameter (scipy's ``popsize``).
 POPULATION = 6
 #: Generations of one restart at most.
@@ -32,7 +36,9 @@ LINE_FACTORS = (0.7, 1.0, 1.5, 2.5)
 
 
 class Evaluator:
-    """Evaluates batches of candidates: in this process, or spread over a Dask client."""
+    """Evaluates batches of candidates: in this process, or spread over a Dask client (within
+    the bound of :func:`railvib.analyses.cluster.gather`: a batch that fails or is not
+    completed raises :class:`railvib.analyses.cluster.ClusterError`)."""
 
     def __init__(self, client=None, workers: int = 1) -> None:
         self.client = client
@@ -48,7 +54,7 @@ class Evaluator:
         size = math.ceil(len(candidates) / (2 * self.workers))
         chunks = [candidates[i : i + size] for i in range(0, len(candidates), size)]
         futures = self.client.map(evaluate_scores, [problem] * len(chunks), chunks, pure=False)
-        return [value for chunk in self.client.gather(futures) for value in chunk]
+        return [value for chunk in results(self.client, futures, BATCHES) for value in chunk]
 
     def chi2(self, problem: Problem, candidates: list) -> list[float]:
         """χ² of every candidate, in order."""
@@ -137,7 +143,7 @@ def evaluations(problem: Problem, evaluator: Evaluator, points: list) -> list:
     if evaluator.client is None:
         return [problem.evaluate(p) for p in points]
     futures = evaluator.client.map(_evaluate, [problem] * len(points), points, pure=False)
-    return evaluator.client.gather(futures)
+    return results(evaluator.client, futures, EVALUATIONS)
 
 
 def _evaluate(problem: Problem, u: np.ndarray) -> tuple:

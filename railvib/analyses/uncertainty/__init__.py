@@ -237,14 +237,23 @@ def uncertainty(
 
 
 def _require_packages() -> None:
-    for package, purpose in (("distributed", "its Dask cluster"), ("SALib", "the sensitivity")):
-        try:
-            __import__(package)
-        except ImportError:
-            raise ValueError(
-                f"railvib uncertainty needs {package} for {purpose}, which is not installed: "
-                "pip install 'railvib[uncertainty]'"
-            ) from None
+    """ValueError naming every missing package at once (the uncertainty extra has them all)."""
+    needed = {"distributed": "its Dask cluster", "SALib": "the sensitivity"}
+    missing = [f"{name} (for {purpose})" for name, purpose in needed.items() if not _has(name)]
+    if missing:
+        raise ValueError(
+            f"railvib uncertainty needs {' and '.join(missing)}, which "
+            f"{'is' if len(missing) == 1 else 'are'} not installed: "
+            "pip install 'railvib[uncertainty]'"
+        )
+
+
+def _has(package: str) -> bool:
+    try:
+        __import__(package)
+    except ImportError:
+        return False
+    return True
 
 
 def _collect(spec: Spec, samples: int, rows: list, outcomes: dict) -> tuple[dict, dict]:
@@ -254,12 +263,12 @@ def _collect(spec: Spec, samples: int, rows: list, outcomes: dict) -> tuple[dict
     values.update({name: np.full((samples, n_x), np.nan) for name in _samples.DISTANCE_FIELDS})
     failures = {}
     for i in range(samples):
-        sample, message = outcomes.get(i, (None, "no result was returned"))
+        sample, message = outcomes.get(i, (None, "failed: no result was returned"))
         if message is None:
             bad = [k for k in values if not np.all(np.isfinite(sample[k]))]
-            message = f"non-finite {', '.join(bad)}" if bad else None
+            message = f"failed: non-finite {', '.join(bad)}" if bad else None
         if message is not None:
-            failures[i] = f"sample {i} ({describe(rows[i])}) failed: {message}"
+            failures[i] = f"sample {i} ({describe(rows[i])}) {message}"
             continue
         for name in values:
             values[name][i] = sample[name]

@@ -21,7 +21,7 @@ from ...engine.signal import passage_signal
 from ..assess._criteria import load_criteria
 from ..assess._evaluation import kb_fti, kb_ftr
 from ..assess._filters import kb_f, v_w_max, vdb_max
-from ..cluster import client, import_distributed, worker_count
+from ..cluster import client, gather, import_distributed, worker_count
 
 __all__ = ["BAND_FIELDS", "DISTANCE_FIELDS", "passage_seed", "run", "run_samples"]
 
@@ -98,22 +98,25 @@ def evaluate(arguments: dict, seed: int, settings: dict) -> dict:
 
 def run(items: list[tuple], settings: dict, workers, scheduler, report) -> dict:
     """The samples on a Dask cluster (a new local one, or ``scheduler``'s): index -> (values,
-    message), and the number of workers."""
-    distributed = import_distributed("railvib uncertainty")
+    message), and the number of workers. A message is ``"failed: ..."`` or, for the samples
+    left when the run was given up (:func:`railvib.analyses.cluster.gather`), ``"not completed:
+    ..."`` with the cause."""
+    distributed = import_distributed("railvib uncertainty", extra="uncertainty")
     outcomes: dict[int, tuple[dict | None, str | None]] = {}
     with client(distributed, workers, scheduler) as dask_client:
         count = worker_count(dask_client)
-        futures = {
-            dask_client.submit(run_samples, [item], settings, pure=False): item[0] for item in items
-        }
-        report(0, len(items))
-        for future in distributed.as_completed(futures):
-            index = futures[future]
-            try:
-                results = future.result()
-            except Exception as error:  # the worker died, or the task could not run
-                results = [(index, None, f"{type(error).__name__}: {error}")]
-            for number, values, message in results:
-                outcomes[number] = (values, message)
+        futures = [dask_client.submit(run_samples, [item], settings, pure=False) for item in items]
+
+        def each(number: int, outcome: tuple) -> None:
+            results, error = outcome
+            if results is None:  # the task failed as a whole (its worker died, ...)
+                results = [(items[number][0], None, error)]
+            for index, values, message in results:
+                outcomes[index] = (values, None if message is None else f"failed: {message}")
             report(len(outcomes), len(items))
+
+        report(0, len(items))
+        _, cause = gather(dask_client, futures, each=each)
+    for index, *_ in items:
+        outcomes.setdefault(index, (None, f"not completed: {cause}"))
     return {"outcomes": outcomes, "workers": count}
