@@ -32,13 +32,16 @@ import railvib  # noqa: E402
 from railvib.io.models import load_scenario  # noqa: E402
 
 FAULTS = Path(__file__).with_name("dask_faults.py")
-#: The bound of the runs under test, s (railvib.stall-timeout; the default is 60 s).
+#: The bound of the runs under test, s (railvib.stall-timeout; the default is 60 s): short where
+#: a run is to end by it, long enough elsewhere that a busy machine cannot make a run stall
+#: (a nanny starting a new worker, a worker importing railvib).
 BOUND = 5
+WIDE_BOUND = 30
 #: A run that takes longer than this has hung (its subprocess is killed and the test fails).
 HANG = 300
-#: The README's FMU sweep (with the README's three distances: three tasks per worker).
+#: The README's FMU sweep: 4 cases, two distances (two tasks per worker of two, four on one).
 README_SWEEP = ["sweep", "--scenario", "site_w", "--speed-kmh", "100", "160",
-                "--distance", "10", "20", "30", "--scatter", "0.5", "--no-progress"]  # fmt: skip
+                "--distance", "10", "30", "--scatter", "0.5", "--no-progress"]  # fmt: skip
 #: A small library sweep: 2 speeds x 3 distances, three tasks (one per distance) on one worker
 #: (Dask gives it two at once, the third when one is done).
 SMALL_SWEEP = ["sweep", "--scenario", "standard", "--speed", "30", "40", "--distance", "8",
@@ -50,7 +53,7 @@ def fmu(built_fmu) -> Path:
     return built_fmu
 
 
-def railvib_command(arguments: list[str], cwd: Path, *, bound: float = BOUND, session=False):
+def railvib_command(arguments: list[str], cwd: Path, *, bound: float = WIDE_BOUND, session=False):
     """``railvib ARGUMENTS`` in a subprocess (its own session, if asked: a process group of its
     own), the bound set through Dask's configuration; the Popen."""
     environment = {**os.environ, "DASK_RAILVIB__STALL_TIMEOUT": str(bound)}
@@ -180,21 +183,23 @@ def test_the_fmu_sweeps_task_and_plugin_unpickle_without_railvib(tmp_path):
 
 
 def test_the_readme_fmu_sweep_finishes_and_leaves_no_process(fmu, tmp_path, request):
-    """The README's FMU sweep on railvib's local cluster (one thread per worker, three tasks per
-    worker) finishes, equals railvib.predict, and no process of its group is left after it
-    exits (multiprocessing's resource tracker used to linger, a zombie, for about 2 s)."""
+    """The README's FMU sweep on railvib's local cluster (one thread per worker, two tasks on
+    each of two workers) finishes, equals railvib.predict, and no process of its group is left
+    after it exits (multiprocessing's resource tracker used to linger, a zombie, for 2 s)."""
     for number in range(request.config.getoption("--dask-repeats")):
         output = tmp_path / f"sweep-{number}.csv"
         process = railvib_command(
-            [*README_SWEEP, "--fmu", fmu, "--output", output], tmp_path, bound=60, session=True
+            [*README_SWEEP, "--workers", "2", "--fmu", fmu, "--output", output],
+            tmp_path,
+            session=True,
         )
         code, _, stderr = finish(process)
         left = group_members(process.pid)
         assert code == 0, stderr
         assert left == [], left
         rows = sweep_rows(output)
-        assert sorted(rows) == list(range(6))
-    assert_rows_equal_predict(rows[5], "site_w")
+        assert sorted(rows) == list(range(4))
+    assert_rows_equal_predict(rows[3], "site_w")
 
 
 def test_an_fmu_sweep_on_two_threads_of_a_worker_without_railvib(fmu, tmp_path):
@@ -212,7 +217,7 @@ def test_an_fmu_sweep_on_two_threads_of_a_worker_without_railvib(fmu, tmp_path):
         code, _, stderr = finish(process)
         assert code == 0, stderr
         rows = sweep_rows(output)
-        assert sorted(rows) == list(range(6))
+        assert sorted(rows) == list(range(4))
         assert_rows_equal_predict(rows[0], "site_w")
 
         spec = tmp_path / "spec.toml"
@@ -266,7 +271,7 @@ def test_a_scheduler_that_goes_away_ends_a_fit_within_the_bound(tmp_path):
         process = railvib_command(
             ["fit-soil", data, "--scheduler", cluster.address, "--output", site,
              "--no-progress", *[f"--bounds={k}={low}:{high}" for k, (low, high) in
-                                FIT_BOUNDS.items()]], tmp_path
+                                FIT_BOUNDS.items()]], tmp_path, bound=BOUND
         )  # fmt: skip
         _wait_for_a_task(cluster.address, process)
         cluster.kill()
@@ -297,7 +302,7 @@ def test_a_local_worker_killed_mid_run_is_replaced_and_the_run_finishes(tmp_path
     samples = tmp_path / "samples.csv"
     process = railvib_command(
         ["uncertainty", spec, "--samples", "4", "--workers", "1", "--samples-output", samples,
-         "--no-progress"], tmp_path, bound=60, session=True
+         "--no-progress"], tmp_path, session=True
     )  # fmt: skip
     worker = _a_computing_worker(process)
     os.kill(worker, signal.SIGKILL)

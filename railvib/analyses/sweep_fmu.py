@@ -9,13 +9,15 @@ fresh instance from that one folder, driven by railvib's fmpy driver
 (:mod:`railvib.analyses.fmu_driver`: instantiate, set the parameters in initialisation mode, one
 step, read the outputs, terminate, free). A second extraction folder is never used in a process.
 
-This module imports neither railvib nor anything of it, and the plugin and the task are sent to
-the workers by value (cloudpickle; the task through :class:`railvib.analyses.cluster.by_value`,
-as Dask would pickle it by reference): a worker unpickles them without importing railvib, and
-needs none of its own. (The task used to be pickled by reference: a worker's event loop then
-imported railvib to unpickle the next task while the task thread was loading the build with the
-host's railvib set aside, imported the FMU's copy half-way and failed, ``_DeadlockError``, and
-the worker closed; with every worker gone the sweep waited for ever.)
+This module imports nothing of railvib (but :func:`prepare`, on the client, railvib's
+:mod:`~railvib.analyses.cluster`), and the plugin and the task are sent to the workers by value
+(cloudpickle; the task through :class:`railvib.analyses.cluster.by_value`, as Dask would pickle
+it by reference): a worker unpickles them without importing railvib, and needs none of its own.
+(The task used to be pickled by reference: a worker's event loop then imported railvib to
+unpickle the next task while the task thread was loading the build with the host's railvib set
+aside, imported the FMU's copy half-way and failed, ``_DeadlockError``, and the worker closed;
+with every worker gone the sweep waited for ever. Two threads of one worker also loaded the
+build at once.)
 """
 
 from __future__ import annotations
