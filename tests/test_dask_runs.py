@@ -238,6 +238,18 @@ def test_an_fmu_sweep_on_two_threads_of_a_worker_without_railvib(fmu, tmp_path):
 
 
 # --------------------------------------------------------------------------- faults
+def test_an_fmu_that_cannot_be_loaded_fails_every_case_at_once(tmp_path):
+    """A file that is no FMU: the workers' plugin setup fails, and every case is named with
+    the worker's error (before, the sweep raised the worker's exception)."""
+    broken = tmp_path / "Broken.fmu"
+    broken.write_bytes(b"not a zip archive")
+    result = railvib.sweep(scenario="standard", speed=[30.0, 40.0], distance=8.0, workers=1,
+                           fmu=broken)  # fmt: skip
+    assert set(result.failures) == {0, 1}
+    for message in result.failures.values():
+        assert "failed: the FMU could not be loaded on a worker: BadZipFile" in message, message
+
+
 def test_a_worker_that_dies_fails_its_cases_and_the_others_are_written(tmp_path):
     """A worker that dies on its second task (the scheduler gives up the tasks it held, as after
     their allowed failures): their cases are named with the cause, exit 1, and the third task,

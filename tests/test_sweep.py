@@ -248,7 +248,8 @@ def test_plot_without_matplotlib_is_one_line_and_exit_2(capsys, monkeypatch, tmp
     code = main(["sweep", "--speed-kmh", "100", "--plot", str(tmp_path / "p.png")])
     assert code == 2
     error = capsys.readouterr().err.strip().splitlines()
-    assert len(error) == 1 and "--plot needs matplotlib" in error[0]
+    assert len(error) == 1 and "needs matplotlib (for --plot)" in error[0]
+    assert "pip install 'railvib[plot]'" in error[0]
 
 
 def test_fmu_sweep_equals_the_library(built_fmu, tmp_path):

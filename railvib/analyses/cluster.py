@@ -23,6 +23,7 @@ errors of its ``distributed`` loggers to the scheduler's event log), that worker
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import functools
 import logging
 import os
@@ -246,8 +247,9 @@ def gather(dask_client, futures: Sequence, *, each: Callable | None = None):
         cause = watch.stalled(bool(done - lost), len(pending) + len(lost))
         if cause is not None:
             if dask_client.status == "running":
-                dask_client.cancel(list(pending))
                 cause += _last_words(dask_client, started)
+                with contextlib.suppress(OSError):  # the connection broke meanwhile
+                    dask_client.cancel(list(pending))
             return outcomes, cause
     return outcomes, None
 
@@ -423,22 +425,25 @@ def _last_words_plugin():
 
 
 def release_processes() -> None:
-    """Stop and reap the child processes a local cluster leaves in this process: Python's
-    ``multiprocessing`` resource tracker (started with the first spawned worker; it would
-    otherwise end only after this process, a zombie until its new parent reaps it).
+    """Stop and reap the child process a local cluster leaves in this process once it is
+    closed: Python's ``multiprocessing`` resource tracker (started with the first spawned
+    worker, it would end only after this process, a zombie until its new parent reaps it).
 
-    For a command line about to exit: a process that goes on using ``multiprocessing`` gets
-    a new tracker when it needs one.
+    For a command line about to exit. Nothing is done while a ``multiprocessing`` child of this
+    process lives (it holds the tracker's pipe: the tracker would not end); a process that goes
+    on using ``multiprocessing`` gets a new tracker when it needs one.
     """
+    import multiprocessing
     from multiprocessing import resource_tracker
 
     tracker = getattr(resource_tracker, "_resource_tracker", None)
-    stop = getattr(tracker, "_stop", None)  # CPython's own (its tests stop it so)
-    if stop is not None and getattr(tracker, "_pid", None) is not None:
-        try:
-            stop()
-        except (OSError, ChildProcessError):
-            pass
+    stop = getattr(tracker, "_stop", None)  # CPython's own (its tests stop the tracker so)
+    if stop is None or getattr(tracker, "_pid", None) is None:
+        return
+    if multiprocessing.active_children():
+        return
+    with contextlib.suppress(OSError):
+        stop()
 
 
 # --------------------------------------------------------------------------- progress

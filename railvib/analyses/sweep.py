@@ -385,7 +385,9 @@ def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | Non
         try:
             function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
         except Exception as error:  # a worker's setup: the FMU could not be loaded there
-            message = f"failed: {type(error).__name__}: {error}"
+            message = (
+                f"failed: the FMU could not be loaded on a worker: {type(error).__name__}: {error}"
+            )
             return {case.index: (None, message) for case in plan.cases}
     futures = []
     for group in groups:
