@@ -389,10 +389,12 @@ def _last_words_plugin():
             super().__init__(logging.ERROR)
             self.worker = worker
             self.sent = 0
+            self.failed = False  # a send failed: the scheduler is gone, the worker closing
 
         def emit(self, record) -> None:
             try:
-                if self.sent >= limit:
+                status = getattr(self.worker.status, "name", "")
+                if self.sent >= limit or self.failed or status not in ("running", "paused"):
                     return
                 self.sent += 1
                 text = record.getMessage()
@@ -400,18 +402,25 @@ def _last_words_plugin():
                 if error is not None:
                     text += f": {type(error).__name__}: {error}"
                 message = {"worker": self.worker.address, "text": text[:2000]}
-                sender = threading.Thread(target=asyncio.run, args=(self.send(message),))
+                sender = threading.Thread(target=self.send, args=(message,))
                 sender.start()
                 sender.join(timeout=2.0)
+                self.failed = self.failed or sender.is_alive()
             except Exception:  # a logging handler must never raise
-                pass
+                self.failed = True
 
-        async def send(self, message: dict) -> None:
+        def send(self, message: dict) -> None:
             from distributed.core import rpc
 
-            address, arguments = self.worker.scheduler.address, self.worker.connection_args
-            async with rpc(address, connection_args=arguments) as scheduler:
-                await scheduler.log_event(topic=topic, msg=message)
+            async def send() -> None:
+                address, arguments = self.worker.scheduler.address, self.worker.connection_args
+                async with rpc(address, connection_args=arguments, timeout=2) as scheduler:
+                    await scheduler.log_event(topic=topic, msg=message)
+
+            try:
+                asyncio.run(send())
+            except Exception:
+                self.failed = True
 
     class LastWords(WorkerPlugin):
         def setup(self, worker=None) -> None:
