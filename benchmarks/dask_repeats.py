@@ -7,11 +7,12 @@ Builds RailVib.fmu with ``build_fmu.py`` into a temporary folder (unless ``--fmu
 then runs ``railvib sweep --scenario site_w --speed-kmh 100 160 --distance 10 30 --scatter 0.5
 --fmu FMU`` ``--runs`` times, each in a fresh process of its own process group, killed after
 ``--timeout`` seconds; on a local cluster of ``--workers`` processes, or (``--threads`` above 1)
-through ``--scheduler`` on a cluster of one worker with that many threads (tests/dask_faults.py
-``none``). Prints per run the exit code, the wall-clock time, whether the CSV holds the four
-cases and whether a process of the run's group was left after it exited; then the count of runs
-that finished. No assertion: tests/test_dask_runs.py has the checks (``--dask-repeats N`` there
-runs its README sweep N times).
+through ``--scheduler`` on a new cluster of one worker with that many threads for each run
+(tests/dask_faults.py ``none``: each run meets a fresh worker). Prints per run the exit code,
+the wall-clock time, whether the CSV holds the four cases, whether a process of the run's group
+was left after it exited, and a failed case's message; then the count of runs that finished
+(every run's stderr is kept in the temporary folder). No assertion: tests/test_dask_runs.py has
+the checks (``--dask-repeats N`` there runs its README sweep N times).
 """
 
 from __future__ import annotations
@@ -79,8 +80,20 @@ def _one_run(command: list[str], output: Path, timeout: float) -> dict:
         "seconds": seconds,
         "complete": cases == {"0", "1", "2", "3"},
         "left": left,
-        "error": stderr.strip().splitlines()[-1] if stderr.strip() else "",
+        "error": next((line for line in stderr.splitlines() if "failed: " in line), ""),
+        "stderr": stderr,
     }
+
+
+def _engine(args: argparse.Namespace):
+    """(a cluster process or None, the sweep's options for where it runs)."""
+    if args.threads == 1:
+        return None, ["--workers", str(args.workers)]
+    cluster = subprocess.Popen(
+        [sys.executable, str(ROOT / "tests" / "dask_faults.py"), "none", "--threads",
+         str(args.threads)], stdout=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    return cluster, ["--scheduler", cluster.stdout.readline().strip()]
 
 
 def main() -> None:
@@ -91,31 +104,28 @@ def main() -> None:
         fmu = folder / "RailVib.fmu"
         subprocess.run([sys.executable, str(ROOT / "build_fmu.py"), "--dest", str(fmu)],
                        cwd=ROOT, check=True, capture_output=True)  # fmt: skip
-    cluster = None
-    engine = ["--workers", str(args.workers)]
-    if args.threads > 1:
-        cluster = subprocess.Popen(
-            [sys.executable, str(ROOT / "tests" / "dask_faults.py"), "none", "--threads",
-             str(args.threads)], stdout=subprocess.PIPE, text=True, start_new_session=True,
-        )  # fmt: skip
-        engine = ["--scheduler", cluster.stdout.readline().strip()]
     finished = 0
-    try:
-        print(f"README FMU sweep, {' '.join(engine)}, {args.runs} fresh runs:")
-        for number in range(1, args.runs + 1):
-            output = folder / f"sweep-{number}.csv"
-            command = [sys.executable, "-c", CODE, *SWEEP, *engine, "--fmu", str(fmu),
-                       "--output", str(output)]  # fmt: skip
+    label = f"{args.workers} local workers"
+    if args.threads > 1:
+        label = f"1 worker of {args.threads} threads"
+    print(f"README FMU sweep, {label}, {args.runs} fresh runs:")
+    for number in range(1, args.runs + 1):
+        output = folder / f"sweep-{number}.csv"
+        cluster, engine = _engine(args)
+        command = [sys.executable, "-c", CODE, *SWEEP, *engine, "--fmu", str(fmu),
+                   "--output", str(output)]  # fmt: skip
+        try:
             run = _one_run(command, output, args.timeout)
-            finished += run["code"] == 0 and run["complete"]
-            print(f"  run {number:2d}: exit {run['code']}, {run['seconds']:6.1f} s, "
-                  f"{'all 4 cases' if run['complete'] else 'cases missing'}, "
-                  f"{run['left']} process(es) of its group left  {run['error'][:80]}")  # fmt: skip
-    finally:
-        if cluster is not None:
-            os.killpg(cluster.pid, signal.SIGKILL)
-            cluster.wait()
-    print(f"finished with every case: {finished} of {args.runs}")
+        finally:
+            if cluster is not None:
+                os.killpg(cluster.pid, signal.SIGKILL)
+                cluster.wait()
+        finished += run["code"] == 0 and run["complete"]
+        (folder / f"stderr-{number}.txt").write_text(run["stderr"])
+        print(f"  run {number:2d}: exit {run['code']}, {run['seconds']:6.1f} s, "
+              f"{'all 4 cases' if run['complete'] else 'cases missing'}, "
+              f"{run['left']} process(es) of its group left  {run['error'][:300]}")  # fmt: skip
+    print(f"finished with every case: {finished} of {args.runs} (stderr of each in {folder})")
 
 
 if __name__ == "__main__":

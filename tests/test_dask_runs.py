@@ -182,6 +182,53 @@ def test_the_fmu_sweeps_task_and_plugin_unpickle_without_railvib(tmp_path):
     assert done.stdout.split("\n")[0] == "task function"
 
 
+def test_fmu_instances_are_made_and_freed_one_at_a_time(monkeypatch):
+    """railvib's fmpy driver instantiates and frees one instance at a time in a process: two
+    threads of a Dask worker doing it at once failed ("Failed to instantiate model": pythonfmu
+    puts the instance's resources/ on sys.path and RailVib's entry takes it off; in 2 x 600
+    instantiations once, and a crash in another run). A stand-in for fmpy's FMU2Slave counts
+    the threads inside its calls."""
+    import threading
+    from types import SimpleNamespace
+
+    pytest.importorskip("fmpy")
+    import fmpy.fmi2
+
+    from railvib.analyses import fmu_driver
+
+    inside, most, lock = [0], [0], threading.Lock()
+
+    def occupied(*args, **kwargs) -> None:
+        with lock:
+            inside[0] += 1
+            most[0] = max(most[0], inside[0])
+        time.sleep(0.02)
+        with lock:
+            inside[0] -= 1
+
+    class StandIn:
+        def __init__(self, **kwargs):
+            pass
+
+        instantiate = freeInstance = occupied
+
+    monkeypatch.setattr(fmpy.fmi2, "FMU2Slave", StandIn)
+    description = SimpleNamespace(
+        modelVariables=[], guid="g", coSimulation=SimpleNamespace(modelIdentifier="m")
+    )
+
+    def cycles() -> None:
+        for _ in range(10):
+            fmu_driver.Slave("unused", description, "standin").free()
+
+    threads = [threading.Thread(target=cycles) for _ in range(3)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert most[0] == 1
+
+
 def test_the_readme_fmu_sweep_finishes_and_leaves_no_process(fmu, tmp_path, request):
     """The README's FMU sweep on railvib's local cluster (one thread per worker, two tasks on
     each of two workers) finishes, equals railvib.predict, and no process of its group is left

@@ -28,6 +28,7 @@ from __future__ import annotations
 import itertools
 import math
 import shutil
+import threading
 from ctypes import byref
 from pathlib import Path
 
@@ -54,6 +55,13 @@ _MESSAGES: dict[str, list[tuple[int, str, str]]] = {}
 #: The one ctypes logger callback of this process (fmpy's logger proxy keeps one per process).
 _LOGGER: list = []
 _COUNTER = itertools.count(1)
+#: One instantiation or freeing at a time in this process. pythonfmu's wrapper puts the
+#: instance's resources/ first on sys.path, imports the entry module and executes it again, and
+#: RailVib's entry takes the path back off: two threads doing so at once fail ("Failed to
+#: instantiate model": one thread's entry finds the other's path gone) or crash the process
+#: (2 threads x 600 instantiations of RailVib.fmu: 1 failure, and a segmentation fault in
+#: another run; none with this lock, 1200 of 1200).
+_LIFECYCLE = threading.RLock()
 
 
 def _file_message(_environment, instance, status, category, message) -> None:
@@ -111,7 +119,8 @@ class Slave:
             modelIdentifier=model_description.coSimulation.modelIdentifier,
             instanceName=self.name,
         )
-        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        with _LIFECYCLE:
+            self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         self._freed = False
         self._initialised = False
 
@@ -172,7 +181,8 @@ class Slave:
                 if self._initialised:
                     self.fmu.terminate()
             finally:
-                self.fmu.freeInstance()
+                with _LIFECYCLE:
+                    self.fmu.freeInstance()
                 _MESSAGES.pop(self.name, None)
 
     def __enter__(self) -> Slave:
@@ -210,7 +220,8 @@ class Slave3(Slave):
             modelIdentifier=model_description.coSimulation.modelIdentifier,
             instanceName=self.name,
         )
-        self.fmu.instantiate(loggingOn=True, logMessage=log)
+        with _LIFECYCLE:
+            self.fmu.instantiate(loggingOn=True, logMessage=log)
         self._freed = False
         self._initialised = False
 
