@@ -24,7 +24,7 @@ from ..assess._criteria import load_criteria
 from ..assess._evaluation import kb_fti, ratings
 from ..assess._filters import kb_f, v_w_max, vdb_max
 from ..assess._vdv import vdv, vdv_period
-from ..cluster import client, import_distributed, worker_count
+from ..cluster import client, gather, import_distributed, worker_count
 from ..worker_memory import check_tasks, sample_need
 
 __all__ = [
@@ -138,8 +138,10 @@ def _passage_numbers(signal, trains: dict) -> dict:
 
 def run(items: list[tuple], settings: dict, workers, scheduler, report) -> dict:
     """The samples on a Dask cluster (a new local one, or ``scheduler``'s): index -> (values,
-    message), and the number of workers."""
-    distributed = import_distributed("railvib uncertainty")
+    message), and the number of workers. A message is ``"failed: ..."`` or, for the samples
+    left when the run was given up (:func:`railvib.analyses.cluster.gather`), ``"not completed:
+    ..."`` with the cause."""
+    distributed = import_distributed("railvib uncertainty", extra="uncertainty")
     outcomes: dict[int, tuple[dict | None, str | None]] = {}
     with client(distributed, workers, scheduler) as dask_client:
         count = worker_count(dask_client)
@@ -149,17 +151,18 @@ def run(items: list[tuple], settings: dict, workers, scheduler, report) -> dict:
             lambda item: sample_need(item[1], settings["distances"], settings["sampling_rate"]),
             lambda item: f"sample {item[0]}",
         )
-        futures = {
-            dask_client.submit(run_samples, [item], settings, pure=False): item[0] for item in items
-        }
-        report(0, len(items))
-        for future in distributed.as_completed(futures):
-            index = futures[future]
-            try:
-                results = future.result()
-            except Exception as error:  # the worker died, or the task could not run
-                results = [(index, None, f"{type(error).__name__}: {error}")]
-            for number, values, message in results:
-                outcomes[number] = (values, message)
+        futures = [dask_client.submit(run_samples, [item], settings, pure=False) for item in items]
+
+        def each(number: int, outcome: tuple) -> None:
+            results, error = outcome
+            if results is None:  # the task failed as a whole (its worker died, ...)
+                results = [(items[number][0], None, error)]
+            for index, values, message in results:
+                outcomes[index] = (values, None if message is None else f"failed: {message}")
             report(len(outcomes), len(items))
+
+        report(0, len(items))
+        _, cause = gather(dask_client, futures, each=each)
+    for index, *_ in items:
+        outcomes.setdefault(index, (None, f"not completed: {cause}"))
     return {"outcomes": outcomes, "workers": count}
