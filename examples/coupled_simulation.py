@@ -13,6 +13,15 @@ two signals (Welch cross spectra, H1 = S_gf / S_gg) against the oscillator's exa
 the PNG atomically (a temporary file in the same folder, then renamed) and prints where the
 transmissibility peaks: at the building's natural frequency.
 
+Building.fmu is a single-degree-of-freedom receiver on a moving base (a damped oscillator), the
+simplest second FMU, not a model of a building. RailVib.fmu has a building of its own (its
+``building`` and ``storey`` parameters: footing on the soil, walls, floor plates, the room):
+the script sets ``--railvib-building`` (default ``house_masonry_2storey``; ``""`` for none) and
+shows RailVib's own floor outputs beside the oscillator's: the one-third-octave band spectra of
+the ground (RailVib's ``v_total`` bands against those of the ``v_ground`` record), of the
+oscillator's floor (from its record) and of RailVib's floor (``v_floor``), and the DIN 4150-2
+KB_Fmax of each floor (``KB_Fmax_floor``).
+
 The FMUs are built first when missing (or with ``--rebuild``): ``build_fmu.py`` for RailVib and
 ``examples/building/build_building_fmu.py`` for the building, both into ``dist/``. Before any of
 that, the options are checked as the FMUs check their parameters (exit 2, naming the option and
@@ -43,6 +52,11 @@ NANOSECONDS = 1_000_000_000
 #: The packages the example needs besides numpy and scipy, with the extra of railvib that
 #: installs each.
 PACKAGES = {"libcosimpy": "cosim", "fmpy": "fmu", "pythonfmu": "fmu", "matplotlib": "plot"}
+
+
+#: RailVib.fmu's outputs read at the end of the run: the band centres, the ground's and its own
+#: building's floor velocity per band, its floor's KB_Fmax.
+RAILVIB_OUTPUTS = ("f_centre", "v_total", "v_floor", "KB_Fmax_floor")
 
 
 class SimulationError(RuntimeError):
@@ -81,6 +95,8 @@ def checked_values(arguments: argparse.Namespace) -> tuple[dict, dict]:
             "distance": ("--distance", arguments.distance),
             "seed": ("--seed", arguments.seed),
             "passage_start": ("--passage-start", arguments.passage_start),
+            "building": ("--railvib-building", arguments.railvib_building),
+            "storey": ("--storey", arguments.storey),
         }
     )
     building_values = {}
@@ -146,9 +162,12 @@ def _has_variable(fmu: Path, name: str) -> bool:
 def build_missing(railvib_fmu: Path, building_fmu: Path, *, rebuild: bool = False) -> None:
     """Build RailVib.fmu and Building.fmu where they are missing (all with ``rebuild``).
 
-    A RailVib.fmu built before it had ``v_ground`` is rebuilt too.
+    A RailVib.fmu built before it had ``v_ground`` or ``v_floor`` is rebuilt too.
     """
-    if rebuild or not railvib_fmu.exists() or not _has_variable(railvib_fmu, "v_ground"):
+    current = railvib_fmu.exists() and all(
+        _has_variable(railvib_fmu, name) for name in ("v_ground", "v_floor[1]")
+    )
+    if rebuild or not current:
         sys.path.insert(0, str(ROOT))
         from build_fmu import build
 
@@ -186,7 +205,10 @@ def simulate(
     -------
     dict
         ``time`` (s), ``v_ground`` (m/s), ``v_base`` (m/s, what the building received),
-        ``v_floor`` (m/s), ``a_floor`` (m/s²), one sample per communication point from 0.
+        ``v_floor`` (m/s), ``a_floor`` (m/s²), one sample per communication point from 0;
+        and RailVib.fmu's outputs at the end, :data:`RAILVIB_OUTPUTS` prefixed ``railvib_``
+        (``railvib_f_centre``, Hz, ``railvib_v_total``, ``railvib_v_floor``, m/s: arrays over
+        the bands; ``railvib_KB_Fmax_floor``: one value).
     """
     from libcosimpy import CosimConstants
     from libcosimpy.CosimEnums import CosimVariableType
@@ -259,10 +281,18 @@ def simulate(
             f"(libcosim: {get_last_error_message().strip()}): {said}"
         )
     sys.stderr.write(log[0])  # what libcosim and the FMUs said on the way (warnings)
+    outputs = {}
+    for name in RAILVIB_OUTPUTS:  # banded outputs are name[1] ... name[N]
+        names = sorted(
+            (n for n in variables[train] if n == name or n.startswith(f"{name}[")),
+            key=lambda n: int(n[len(name) + 1 : -1] or 0),
+        )
+        references = [variables[train][n].reference for n in names]
+        outputs[f"railvib_{name}"] = np.array(observer.last_real_values(train, references))
     execution.stop()
     table = np.array([[0.0] * 5] + records)
     names = ("time", "v_ground", *house_names)
-    return {name: table[:, i] for i, name in enumerate(names)}
+    return {name: table[:, i] for i, name in enumerate(names)} | outputs
 
 
 def transmissibility(result: dict, *, segment: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
@@ -283,6 +313,25 @@ def transmissibility(result: dict, *, segment: float = 2.0) -> tuple[np.ndarray,
     return f, ratio
 
 
+def band_spectra(result: dict) -> dict[str, np.ndarray]:
+    """One-third-octave band velocities (rms over T_ref = 2 s, m/s) of the records and RailVib's
+    own: ``ground`` (the ``v_ground`` record) and ``ground_railvib`` (its ``v_total`` bands),
+    ``floor_oscillator`` (Building.fmu's record) and ``floor_railvib`` (RailVib's building,
+    ``v_floor``), over the bands ``f_centre`` (Hz) the records' sampling rate resolves."""
+    from railvib.physics.bands import band_edges, band_values_from_signal, nominal_centres
+
+    rate = 1.0 / float(np.median(np.diff(result["time"])))
+    nominal = nominal_centres()
+    resolved = nominal[band_edges()[1] < rate / 2.0]  # upper edges below the Nyquist frequency
+    n = resolved.size
+    bands = {"f_centre": result["railvib_f_centre"][:n]}
+    for name, record in (("ground", "v_ground"), ("floor_oscillator", "v_floor")):
+        bands[name] = band_values_from_signal(result[record], rate, f_max=float(resolved[-1]))
+    bands["ground_railvib"] = result["railvib_v_total"][:n]
+    bands["floor_railvib"] = result["railvib_v_floor"][:n]
+    return bands
+
+
 def exact_transmissibility(f: np.ndarray, natural_frequency: float, damping_ratio: float):
     """|W / V_base| of the damped oscillator on a moving base."""
     eta = np.asarray(f) / natural_frequency
@@ -290,7 +339,38 @@ def exact_transmissibility(f: np.ndarray, natural_frequency: float, damping_rati
     return np.sqrt((1.0 + two_zeta_eta**2) / ((1.0 - eta**2) ** 2 + two_zeta_eta**2))
 
 
-def plot(result: dict, path: Path, *, natural_frequency: float, damping_ratio: float, title: str):
+def _plot_bands(axes, bands: dict, railvib_building: str) -> None:
+    """The band spectra of :func:`band_spectra` in dB re 5e-8 m/s (DIN 45669's reference)."""
+    f = bands["f_centre"]
+
+    def level(v):
+        return 20.0 * np.log10(np.maximum(v, 1e-12) / 5e-8)
+
+    axes.semilogx(
+        f, level(bands["ground"]), "o-", ms=3, color="C0", label="ground, v_ground record"
+    )
+    axes.semilogx(
+        f, level(bands["ground_railvib"]), "--", color="C0", label="ground, RailVib v_total"
+    )
+    axes.semilogx(f, level(bands["floor_oscillator"]), "s-", ms=3, color="C1",
+                  label="floor, Building.fmu (oscillator)")  # fmt: skip
+    if railvib_building:
+        axes.semilogx(f, level(bands["floor_railvib"]), "^-", ms=3, color="C2",
+                      label=f"floor, RailVib's own building ({railvib_building})")  # fmt: skip
+    axes.set(xlabel="one-third-octave band centre / Hz", ylabel="L_v / dB re 5e-8 m/s")
+    axes.legend(loc="upper left", fontsize="small")
+    axes.grid(alpha=0.3, which="both")
+
+
+def plot(
+    result: dict,
+    path: Path,
+    *,
+    natural_frequency: float,
+    damping_ratio: float,
+    title: str,
+    railvib_building: str = "",
+):
     """Ground and floor velocity over time, and the transmissibility; PNG written atomically."""
     import matplotlib
 
@@ -298,8 +378,8 @@ def plot(result: dict, path: Path, *, natural_frequency: float, damping_ratio: f
     import matplotlib.pyplot as plt
 
     f, ratio = transmissibility(result)
-    figure, (ground, floor, bottom) = plt.subplots(
-        3, 1, figsize=(10, 9), constrained_layout=True, height_ratios=(1, 1, 1.3)
+    figure, (ground, floor, bottom, spectra) = plt.subplots(
+        4, 1, figsize=(10, 12), constrained_layout=True, height_ratios=(1, 1, 1.3, 1.3)
     )
     ground.plot(result["time"], 1e3 * result["v_ground"], lw=0.5, color="C0")
     ground.set(ylabel="ground v_ground / (mm/s)", title=title)
@@ -320,6 +400,7 @@ def plot(result: dict, path: Path, *, natural_frequency: float, damping_ratio: f
     bottom.set(xlabel="frequency / Hz", ylabel="floor / ground velocity")
     bottom.legend(loc="lower left")
     bottom.grid(alpha=0.3, which="both")
+    _plot_bands(spectra, band_spectra(result), railvib_building)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
@@ -360,6 +441,8 @@ def summary(result: dict, *, natural_frequency: float, passage_start: float) -> 
         "transmissibility_peak": float(ratio[live].max()),
         "natural_frequency": natural_frequency,
         "resolution": float(f[1] - f[0]),
+        "KB_Fmax_floor_railvib": float(result["railvib_KB_Fmax_floor"][0]),
+        "bands": {name: values.tolist() for name, values in band_spectra(result).items()},
     }
 
 
@@ -375,6 +458,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--distance", type=float, default=10.0, help="building from track, m")
     parser.add_argument("--seed", type=int, default=1, help="support and phase realisation")
     parser.add_argument("--passage-start", type=float, default=0.5, help="s")
+    parser.add_argument(
+        "--railvib-building",
+        default="house_masonry_2storey",
+        help='RailVib.fmu\'s own building (its `building` parameter; "" for none), shown beside '
+        "the oscillator",
+    )
+    parser.add_argument("--storey", type=int, default=1, help="its storey (RailVib's `storey`)")
     parser.add_argument("--natural-frequency", type=float, default=10.0, help="Hz")
     parser.add_argument("--damping-ratio", type=float, default=0.05, help="1")
     parser.add_argument("--stop-time", type=float, default=12.0, help="s")
@@ -417,6 +507,7 @@ def main(argv: list[str] | None = None) -> int:
         natural_frequency=arguments.natural_frequency,
         damping_ratio=arguments.damping_ratio,
         title=title,
+        railvib_building=arguments.railvib_building,
     )
     report = summary(
         result,
@@ -432,6 +523,11 @@ def main(argv: list[str] | None = None) -> int:
         f"KB_Fmax {report['KB_Fmax_floor']:.3g} on the floor against "
         f"{report['KB_Fmax_ground']:.3g} on the ground (DIN 4150-2)"
     )
+    if arguments.railvib_building:
+        print(
+            f"RailVib.fmu's own building {arguments.railvib_building}, storey "
+            f"{arguments.storey}: KB_Fmax {report['KB_Fmax_floor_railvib']:.3g} on its floor"
+        )
     if arguments.json is not None:
         arguments.json.write_text(json.dumps(report, indent=2))
     return 0 if math.isfinite(report["v_floor_peak"]) else 1

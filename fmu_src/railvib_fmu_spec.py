@@ -600,6 +600,13 @@ def check_start_values(given: dict[str, tuple[str, object]]) -> dict[str, object
         option, value = given["train_speed"]
         unit = "km/h" if option.endswith("-kmh") else "m/s"
         check_subsonic(float(value), scenario.soil, name=option, unit=unit)
+    if "building" in given:  # the building's name or file, and its storey
+        from railvib.engine.building import resolve_building
+
+        option, name = given["building"]
+        storey_option, storey = given.get("storey", ("storey", PARAMETER["storey"].start))
+        _checked(option, "building", lambda: resolve_building(name or None, 1))
+        _checked(storey_option, "storey", lambda: resolve_building(name or None, storey))
     return values
 
 
@@ -616,3 +623,5 @@ def _checked(option: str, argument: str, check):
         raise ArgumentError(
             message, argument=option, value=error.value, allowed=error.allowed
         ) from None
+    except ValueError as error:  # a model file's name or contents (railvib.io)
+        raise ArgumentError(f"{option}: {error}", argument=option, value=None) from None

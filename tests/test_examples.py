@@ -166,6 +166,17 @@ def test_coupled_example_runs_and_the_building_responds_at_its_natural_frequency
     assert summary["transmissibility_peak"] > 3.0  # 1 / (2 zeta) = 10 for the exact oscillator
     assert summary["KB_Fmax_ground"] > 0.0 and summary["KB_Fmax_floor"] > 0.0  # DIN 4150-2
     assert "KB_Fmax" in completed.stdout
+    # RailVib.fmu's own building (house_masonry_2storey, storey 1) beside the oscillator
+    assert "RailVib.fmu's own building house_masonry_2storey, storey 1" in completed.stdout
+    assert summary["KB_Fmax_floor_railvib"] > 0.0
+    bands = {name: np.array(values) for name, values in summary["bands"].items()}
+    assert bands["f_centre"].size == 25 and bands["f_centre"][-1] == pytest.approx(251.2, rel=1e-3)
+    assert np.all(bands["floor_railvib"] > 0.0) and np.all(np.isfinite(bands["floor_railvib"]))
+    # the oscillator amplifies the ground in the band of f_n = 16 Hz (|T| = 10 at f_n), not
+    # far above it (|T| < 1 above sqrt(2) f_n: at 50 Hz |T| is about 0.12)
+    at = {f: int(np.argmin(np.abs(bands["f_centre"] - f))) for f in (16.0, 50.0)}
+    ratio = bands["floor_oscillator"] / bands["ground"]
+    assert ratio[at[16.0]] > 2.0 and ratio[at[50.0]] < 1.0, ratio
 
 
 #: (options, what the message says): refused before anything is built (issue 29: each ended in
@@ -176,6 +187,8 @@ COUPLED_REFUSALS = [
     (["--scenario", "sitew"], "--scenario must be one of the bundled scenarios"),
     (["--speed-kmh", "500"], "--speed-kmh must lie in [3.6, 360] km/h, got 500.0"),
     (["--distance", "10", "--distance", "20"], "argument --distance: given twice (10, then 20)"),
+    (["--railvib-building", "castle"], "--railvib-building: unknown building 'castle'"),
+    (["--storey", "3"], "--storey must be an integer in [1, 2] (house_masonry_2storey has 2"),
 ]
 
 
