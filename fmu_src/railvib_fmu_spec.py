@@ -2,10 +2,11 @@
 
 One table (:data:`PARAMETERS`, :data:`OUTPUTS`) drives the slave's variable registration and
 the attributes that pythonfmu 0.7 cannot write itself (``unit``, ``min``, ``max``,
-``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``). It holds FMI metadata only: each
+``displayUnit``, ``<UnitDefinitions>``, ``<InitialUnknowns>``). It holds FMI metadata: each
 parameter names the case argument it maps to, and its range (min/max) and the check of its
 values, with their messages, are the case layer's (``railvib.engine.case.FMU_LIMITS``,
-``check_fmu_argument``), the same that :func:`railvib.fmu_case` applies.
+``check_fmu_argument``), the same that :func:`railvib.fmu_case` applies; :func:`check_start_values`
+applies them to a host's start values before it starts (``build_fmu.py --run``, the examples).
 
 Kept apart from ``railvib_fmu.py`` so that the build script, the tests and the README table can
 read the interface without importing pythonfmu's slave machinery; the module name is unique so
@@ -231,6 +232,45 @@ PARAMETERS += (
     ),
 )
 
+#: The building the vibration reaches (issue 31): a building of models/buildings or a building
+#: file, and the storey whose floor and room the floor outputs report; "" = the free field.
+PARAMETERS += (
+    Parameter(
+        "building",
+        "String",
+        "",
+        "Building at distance (its foundation's edge nearest the track): a name in the FMU's "
+        "models/buildings ('house_masonry_2storey', 'flats_masonry_4storey', "
+        "'rc_frame_6storey') or the absolute path of a building TOML file; empty = none (the "
+        "free field; the floor outputs then read 0)",
+        argument="building",
+    ),
+    Parameter(
+        "storey",
+        "Integer",
+        1,
+        "Storey of the building whose floor centre and room the floor outputs report (1 = the "
+        "first suspended floor above the foundation); checked against the building when "
+        "initialisation ends",
+        argument="storey",
+    ),
+)
+
+#: The track (issue 32): a track of models/tracks or a track file, so that a system simulation can
+#: switch a measure at the track on (an under-ballast mat, a floating slab); "" = the scenario's.
+PARAMETERS += (
+    Parameter(
+        "track",
+        "String",
+        "",
+        "Track instead of the scenario's: a name in the FMU's models/tracks ('ballast_usp_20', "
+        "'ballast_mat_soft', 'slab_track', 'floating_slab_12hz', ...) or the absolute path of a "
+        "track TOML file; the excitation points and irregularities follow the track; "
+        "stiffness_scatter applies to every track; empty = the scenario's track",
+        argument="track",
+    ),
+)
+
 PARAMETER = {parameter.name: parameter for parameter in PARAMETERS}
 #: The numeric parameters that are arguments of the case layer's ``fmu_case`` one to one.
 CASE_NUMBERS = tuple(
@@ -325,6 +365,42 @@ OUTPUTS: tuple[Output, ...] = (
         "dB",
         "FTA velocity level of v_ground, maximum over the passage: 20 log10(v_rms / 1 uin/s), "
         "v_rms over a running 1 s window (railvib.analyses.assess.vdb_max)",
+        banded=False,
+    ),
+    Output(
+        "v_floor",
+        "m/s",
+        "Velocity of the building's floor centre (storey `storey`) in band {i} (rms over "
+        "T_ref = 2 s, all sources); 0 without a building",
+    ),
+    Output(
+        "Lp",
+        "dB",
+        "Ground-borne noise in the room of storey `storey` in band {i}: L_p in dB re 20 uPa "
+        "(diffuse-field estimate from the floor's mean-square velocity); 0 without a building",
+        signed=True,
+    ),
+    Output(
+        "LpA_max",
+        "dB",
+        "Maximum over the passage of the room's A-weighted level with the Fast time weighting, "
+        "L_pA,Fmax in dB re 20 uPa, of the signal behind v_ground through the building; 0 "
+        "without a building",
+        banded=False,
+        signed=True,
+    ),
+    Output(
+        "KB_Fmax_floor",
+        "1",
+        "DIN 4150-2 KB_Fmax on the building's floor centre (storey `storey`) during the passage "
+        "that v_ground plays; 0 without a building (KB_Fmax stays the free field's)",
+        banded=False,
+    ),
+    Output(
+        "VdB_max_floor",
+        "dB",
+        "FTA velocity level on the building's floor centre, maximum over the passage; 0 "
+        "without a building (VdB_max stays the free field's)",
         banded=False,
     ),
 )
@@ -475,3 +551,77 @@ def decorate_fmi3(root: Element) -> Element:
         for key, value in extra.get(variable.get("name"), {}).items():
             variable.set(key, value)
     return root
+
+
+def check_start_values(given: dict[str, tuple[str, object]]) -> dict[str, object]:
+    """A host's start values, checked as the FMU checks its parameters, before any work.
+
+    For ``build_fmu.py --run`` and the examples, which take the FMU's parameters as options:
+    a value the FMU would refuse is refused here, before anything is built or simulated,
+    naming the option and the value as the user gave them.
+
+    Parameters
+    ----------
+    given : dict
+        FMU variable name -> (the option as the user wrote it, e.g. ``"--speed-kmh"``, and
+        its value in the option's unit: km/h for an option ending in ``-kmh``, else the
+        variable's SI unit).
+
+    Returns
+    -------
+    dict
+        The start values by variable name, SI (``train_speed`` in m/s).
+
+    Raises
+    ------
+    railvib.ArgumentError
+        Naming the option, the value as given and the allowed range in the option's unit
+        (the FMU's range; a train speed also below 0.85 of the scenario's slowest shear-wave
+        velocity; a scenario among the bundled ones).
+    """
+    from railvib.engine.case import Limits, bundled_scenario, check_subsonic
+
+    values: dict[str, object] = {}
+    for name, (option, value) in given.items():
+        limits = PARAMETER[name].limits
+        if limits is None:  # a String parameter: the scenario is checked below
+            values[name] = value
+        elif option.endswith("-kmh"):  # the FMU's m/s range, in km/h
+            shown = Limits(limits.low * 3.6, limits.high * 3.6, "km/h")
+            values[name] = shown.check(option, value) / 3.6
+        else:
+            values[name] = limits.check(option, value)
+    if "scenario" in given:
+        option, name = given["scenario"]
+        scenario = _checked(option, "scenario", lambda: bundled_scenario(name))
+    else:
+        scenario = bundled_scenario(PARAMETER["scenario"].start)
+    if "train_speed" in given:
+        option, value = given["train_speed"]
+        unit = "km/h" if option.endswith("-kmh") else "m/s"
+        check_subsonic(float(value), scenario.soil, name=option, unit=unit)
+    if "building" in given:  # the building's name or file, and its storey
+        from railvib.engine.building import resolve_building
+
+        option, name = given["building"]
+        storey_option, storey = given.get("storey", ("storey", PARAMETER["storey"].start))
+        _checked(option, "building", lambda: resolve_building(name or None, 1))
+        _checked(storey_option, "storey", lambda: resolve_building(name or None, storey))
+    return values
+
+
+def _checked(option: str, argument: str, check):
+    """``check()``, its refusal of ``argument`` restated for the ``option`` the user gave."""
+    from railvib.engine.case import ArgumentError
+
+    try:
+        return check()
+    except ArgumentError as error:
+        message = str(error)
+        if message.startswith(argument):
+            message = option + message[len(argument) :]
+        raise ArgumentError(
+            message, argument=option, value=error.value, allowed=error.allowed
+        ) from None
+    except ValueError as error:  # a model file's name or contents (railvib.io)
+        raise ArgumentError(f"{option}: {error}", argument=option, value=None) from None

@@ -19,7 +19,10 @@ a fresh instance of it, freed after its outputs are read. The FMU's outputs are 
 v_dynamic and F_dynamic; a tool-chain validator compares them with the library's sweep.
 
 A case that fails on a worker (an exception, or a worker process that dies) is reported by
-its parameters in :attr:`SweepResult.failures`; the results of the other cases are kept.
+its parameters in :attr:`SweepResult.failures`; the results of the other cases are kept. No
+sweep waits for ever: when the scheduler is unreachable, no worker is running, or nothing
+finishes or runs, for :func:`railvib.analyses.cluster.stall_timeout` seconds (60 by default),
+the cases not completed are reported so, with the cause, and the others kept.
 A script that runs a local cluster must guard its top level with
 ``if __name__ == "__main__":`` (the worker processes are spawned and import it). Requires the
 ``sweep`` extra (``pip install 'railvib[sweep]'``: dask[distributed] and xarray; xarray only for
@@ -46,8 +49,9 @@ from ..engine.predict import predict
 from ..io.models import load_scenario, load_soil, soil_path
 from ..physics.passage import BandGrid
 from ..physics.soil import HalfSpace, LayeredSoil
-from .cluster import check_engine, import_distributed, progress_reporter, worker_count
+from .cluster import check_engine, gather, import_distributed, progress_reporter, worker_count
 from .cluster import client as _client
+from .worker_memory import check_tasks, prediction_need
 
 #: Band columns of the tidy table: (CSV name, Prediction attribute), as ``predict --format csv``.
 COLUMNS = (
@@ -98,7 +102,8 @@ class SweepResult:
         Per column (``v_total_m_per_s``, …, ``F_dynamic_N``) an array of shape
         (n_speeds, n_distances, n_scatters, n_bands); NaN only where a case failed.
     failures : dict of int to str
-        Case index → message (naming the case) for every failed case.
+        Case index → message (naming the case, "failed: ..." with the error, or "not
+        completed: ..." with why the run was given up) for every case without a result.
     source : str
         ``"railvib.engine.predict"`` or ``"fmu:<file name>"``.
     """
@@ -368,7 +373,9 @@ def _groups(cases: Sequence[Case], workers: int) -> list[list[Case]]:
 
 
 def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | None, str | None]]:
-    """Submit the groups, collect (values, error) per case index as they complete."""
+    """Submit the groups, collect (values, message) per case index as they complete (message
+    None, ``"failed: ..."`` or ``"not completed: ..."``; :func:`railvib.analyses.cluster.gather`
+    bounds the wait)."""
     workers = worker_count(client)
     groups = _groups(plan.cases, workers)
     if plan.fmu is None:
@@ -376,23 +383,40 @@ def _run(distributed, client, plan: _Plan, report) -> dict[int, tuple[dict | Non
     else:
         from . import sweep_fmu  # deferred: it imports dask's distributed (the sweep extra)
 
-        function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
-    futures = {}
+        try:
+            function, arguments = sweep_fmu.prepare(client, plan.fmu, plan.settings)
+        except Exception as error:  # a worker's setup: the FMU could not be loaded there
+            message = (
+                f"failed: the FMU could not be loaded on a worker: {type(error).__name__}: {error}"
+            )
+            return {case.index: (None, message) for case in plan.cases}
+    check_tasks(  # a case its worker's memory_limit cannot hold: refused before any runs
+        client,
+        {c.distance: c for c in plan.cases}.values(),  # the memory of a case: its distance
+        lambda c: prediction_need(
+            case_arguments(c.speed, c.distance, c.stiffness_scatter, plan.settings)
+        ),
+        lambda c: c.describe(plan.scenario),
+        always=True,  # one estimate per distance: the case layer's 4 GB refusal comes first
+    )
+    futures = []
     for group in groups:
         payload = [(c.index, c.speed, c.distance, c.stiffness_scatter) for c in group]
-        future = client.submit(function, payload, arguments, pure=False)
-        futures[future] = group
+        futures.append(client.submit(function, payload, arguments, pure=False))
     outcomes: dict[int, tuple[dict | None, str | None]] = {}
-    report(0, len(plan.cases))
-    for future in distributed.as_completed(futures):
-        group = futures[future]
-        try:
-            results = future.result()
-        except Exception as error:  # the worker died, or the task could not run
-            results = [(c.index, None, f"{type(error).__name__}: {error}") for c in group]
+
+    def each(number: int, outcome: tuple) -> None:
+        results, error = outcome
+        if results is None:  # the task failed as a whole (its worker died, ...)
+            results = [(c.index, None, error) for c in groups[number]]
         for index, values, message in results:
-            outcomes[index] = (values, message)
+            outcomes[index] = (values, None if message is None else f"failed: {message}")
         report(len(outcomes), len(plan.cases))
+
+    report(0, len(plan.cases))
+    _, cause = gather(client, futures, each=each)
+    for case in plan.cases:
+        outcomes.setdefault(case.index, (None, f"not completed: {cause}"))
     return outcomes
 
 
@@ -413,13 +437,13 @@ def _collect(plan: _Plan, outcomes: dict) -> SweepResult:
         source=f"fmu:{plan.fmu.name}" if plan.fmu else "railvib.engine.predict",
     )
     for case in plan.cases:
-        case_values, message = outcomes.get(case.index, (None, "no result was returned"))
+        case_values, message = outcomes.get(case.index, (None, "failed: no result was returned"))
         if message is None:
             bad = [n for n in names if not np.all(np.isfinite(case_values[n]))]
             if bad:
-                message = f"non-finite {', '.join(bad)}"
+                message = f"failed: non-finite {', '.join(bad)}"
         if message is not None:
-            failures[case.index] = f"{case.describe(plan.scenario)} failed: {message}"
+            failures[case.index] = f"{case.describe(plan.scenario)} {message}"
             continue
         where = result._position(case)
         for name in names:
@@ -445,20 +469,25 @@ def run_cases(cases: list[tuple], settings: dict) -> list[tuple[int, dict | None
     return results
 
 
+def case_arguments(speed: float, distance: float, scatter: float, settings: dict) -> dict:
+    """railvib.predict's arguments of one case (a scalar distance)."""
+    return {
+        "scenario": load_scenario(settings["scenario"]),
+        "soil": settings.get("soil"),
+        "speed": speed,
+        "stiffness_scatter": scatter,
+        "distance": distance,
+        "method": settings["method"],
+        "realisations": settings["realisations"],
+        "seed": settings["seed"],
+        "grid": BandGrid(points_per_band=settings["points_per_band"]),
+    }
+
+
 def _evaluate(speed: float, distance: float, scatter: float, settings: dict) -> dict:
     """One case: railvib.predict with a scalar distance; the band columns as arrays."""
 
-    prediction = predict(
-        scenario=load_scenario(settings["scenario"]),
-        soil=settings.get("soil"),
-        speed=speed,
-        stiffness_scatter=scatter,
-        distance=distance,
-        method=settings["method"],
-        realisations=settings["realisations"],
-        seed=settings["seed"],
-        grid=BandGrid(points_per_band=settings["points_per_band"]),
-    )
+    prediction = predict(**case_arguments(speed, distance, scatter, settings))
     values = {name: np.asarray(getattr(prediction, attribute)) for name, attribute in COLUMNS}
     values[LOAD_COLUMN] = np.asarray(prediction.dynamic_load)
     return values

@@ -37,9 +37,21 @@ from ..physics.bands import BandGrid
 from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints
 from ..physics.track import Track
+from ..physics.track_types import track_excitation
 from ..physics.vehicle import Vehicle
+from .building import resolve_building
 from .excitation import resolve_excitation
-from .options import FMU_LIMITS, OPTION, OPTIONS, Limits, defaults
+from .options import (
+    DEFAULT_STIFFNESS_SCATTER,
+    FMU_LIMITS,
+    MAX_DISTANCE,
+    MAX_DISTANCES,
+    OPTION,
+    OPTIONS,
+    Limits,
+    defaults,
+)
+from .resources import check_prediction
 
 __all__ = [
     "MIN_SPEED",
@@ -112,6 +124,10 @@ class Case:
         The factor on every numerical setting (:mod:`railvib.base.numerics`); the grid's
         default has its ``points_per_band``. Outside the public range (refinement 8, the
         contract's reference) through ``dataclasses.replace`` only.
+    building : railvib.physics.building.Building or None
+        The building the vibration reaches (None: the free field only).
+    storey : int
+        The building's storey whose floor and room are reported (1 without a building).
     """
 
     track: Track
@@ -133,6 +149,8 @@ class Case:
     grid: BandGrid = BandGrid()
     excitation: object = None
     refinement: float = OPTION["refinement"].default
+    building: object = None
+    storey: int = 1
 
     @property
     def numerics(self) -> Numerics:
@@ -153,11 +171,16 @@ class Case:
             if self.method == "expectation"
             else (f"{self.method} ({self.realisations} realisations, seed {self.seed})")
         )
+        inside = (
+            ""
+            if self.building is None
+            else f", building {self.building.label!r}, storey {self.storey}"
+        )
         return (
             f"the case speed {self.speed:g} m/s, stiffness_scatter {self.stiffness_scatter:g}, "
             f"distance {distances} m, {method}, pulse_filter {self.pulse_filter}, support "
             f"{self.support_label}, refinement {self.refinement:g}, {self.grid.points_per_band} "
-            f"points per band, track {self.track.name!r}, soil {self.soil!r}"
+            f"points per band, track {self.track.name!r}, soil {self.soil!r}{inside}"
         )
 
     @property
@@ -237,6 +260,7 @@ def prediction_case(arguments: Mapping[str, object]) -> Case:
         refinement=refinement,
     )
     np.random.default_rng(a["seed"])  # numpy's own refusal of a seed it cannot use
+    check_prediction(case)  # its estimated memory, before any work (engine.resources)
     return case
 
 
@@ -337,6 +361,9 @@ def fmu_case(
     axle_load: float = 0.0,
     realisations: int = 0,
     seed: int = 1,
+    building: object = None,
+    storey: int = 1,
+    track: Track | None = None,
     **excitation: object,
 ) -> Case:
     """The case of an FMU's parameter values (one receiver, the default grid and options).
@@ -364,6 +391,13 @@ def fmu_case(
         supports.
     seed : int
         Seed of the random generator, in [0, 2^31 - 1] (an FMI Integer).
+    building : str, os.PathLike, Building or None
+        The building at ``distance`` (None: the free field), as for predict.
+    storey : int
+        Its storey, in [1, 30] and at most its storeys.
+    track : Track or None
+        A track instead of the scenario's (None: the scenario's); the excitation points and
+        irregularities follow it, as for predict.
     **excitation
         The excitation options of predict (``unevenness``, ``axle_box_acceleration``: a
         spectrum or its name, band accelerations in m/s² or None), checked as by predict.
@@ -388,6 +422,7 @@ def fmu_case(
         "axle_load": axle_load,
         "realisations": realisations,
         "seed": seed,
+        "storey": storey,
     }
     values = {argument: check_fmu_argument(argument, value) for argument, value in values.items()}
     realisations = values["realisations"]
@@ -402,6 +437,9 @@ def fmu_case(
             "method": "monte-carlo" if realisations > 0 else "expectation",
             "realisations": max(realisations, 1),
             "seed": values["seed"],
+            "building": building,
+            "storey": values["storey"],
+            "track": track,
             **excitation,
         }
     )
@@ -456,14 +494,43 @@ def check_scenario_name(name: object, names) -> str:
     return name
 
 
+def track_scatter(value: object, track: Track) -> object:
+    """The case's q: ``value``, or for None the track's own (its excitation's), else
+    :data:`DEFAULT_STIFFNESS_SCATTER`."""
+    if value is not None:
+        return value
+    own = None if track.excitation is None else track.excitation.stiffness_scatter
+    return DEFAULT_STIFFNESS_SCATTER if own is None else own
+
+
 def check_scatter(value: object, *, name: str = "stiffness_scatter") -> float:
     """The support stiffness scatter q as a float in :data:`SCATTER_RANGE`."""
     return OPTION["stiffness_scatter"].check(value, name=name)
 
 
 def check_distances(value: object, *, name: str = "distance") -> np.ndarray:
-    """Receiver distances (m) as a float array, each > 0."""
-    return as_real_array(name, value, unit="m", low=0.0, low_open=True)
+    """Receiver distances (m) as a float array, each in (0, :data:`MAX_DISTANCE`], at most
+    :data:`MAX_DISTANCES` of them (the bounds and their reasons: docs/resources.md)."""
+    x = as_real_array(name, value, unit="m")
+    allowed = OPTION["distance"].allowed
+    outside = (x <= 0.0) | (x > MAX_DISTANCE)
+    if np.any(outside):
+        bad = float(x[outside].flat[0])
+        why = " (the range railvib's model is meant for, docs/resources.md)" if bad > 0 else ""
+        raise ArgumentError(
+            f"{name} must lie in {allowed}{why}, got {bad!r}",
+            argument=name,
+            value=bad,
+            allowed=allowed,
+        )
+    if x.size > MAX_DISTANCES:
+        raise ArgumentError(
+            f"{name} must hold at most {MAX_DISTANCES} distances, got {x.size}",
+            argument=name,
+            value=value,
+            allowed=f"at most {MAX_DISTANCES} distances in {allowed}",
+        )
+    return x
 
 
 def check_seed(seed: object, *, name: str = "seed") -> int:
@@ -485,10 +552,17 @@ def _common(a: dict) -> dict:
         "irregularities": irregularities,
         "points": points,
         "speed": check_speed(a["speed"], soil),
-        "stiffness_scatter": check_scatter(a["stiffness_scatter"]),
+        "stiffness_scatter": check_scatter(track_scatter(a["stiffness_scatter"], track)),
     }
     x = check_distances(a["distance"])
-    return {**common, "distance": tuple(float(value) for value in x.ravel()), "scalar": x.ndim == 0}
+    building, storey = resolve_building(a["building"], a["storey"])
+    return {
+        **common,
+        "distance": tuple(float(value) for value in x.ravel()),
+        "scalar": x.ndim == 0,
+        "building": building,
+        "storey": storey,
+    }
 
 
 def _support(support: object, soil: object) -> dict:
@@ -499,7 +573,9 @@ def _support(support: object, soil: object) -> dict:
 
 
 def resolve_parts(scenario, track, soil, vehicle, irregularities, points):
-    """A scenario's parts, overridden by the explicit ones, with the defaults filled in."""
+    """A scenario's parts, overridden by the explicit ones, with the defaults filled in; the
+    irregularities and excitation points not given explicitly follow the track."""
+    given = (irregularities, points)
     if scenario is not None:
         if isinstance(scenario, str):
             scenario = load_scenario(scenario)
@@ -531,7 +607,10 @@ def resolve_parts(scenario, track, soil, vehicle, irregularities, points):
             allowed="a railvib Vehicle",
         )
     irregularities = IrregularitySpectra() if irregularities is None else irregularities
-    points = ExcitationPoints(spacing=track.sleeper_spacing) if points is None else points
+    points = ExcitationPoints() if points is None else points
+    derived = track_excitation(track, irregularities, points)  # issue 32
+    irregularities = derived[0] if given[0] is None else irregularities
+    points = derived[1] if given[1] is None else points
     return track, soil, vehicle, irregularities, points
 
 

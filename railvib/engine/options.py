@@ -38,7 +38,10 @@ from ..base.validate import (
 )
 
 __all__ = [
+    "DEFAULT_STIFFNESS_SCATTER",
     "FMU_LIMITS",
+    "MAX_DISTANCE",
+    "MAX_DISTANCES",
     "OPTION",
     "OPTIONS",
     "SWEEP_AXES",
@@ -164,8 +167,22 @@ class Option:
 
 #: Support stiffness scatter q (formula 24).
 _SCATTER = (0.0, 0.95)
+#: q of a case whose track carries none (the paper's 50 %, Figs. 7d-f and 10).
+DEFAULT_STIFFNESS_SCATTER = 0.5
 #: Monte-Carlo realisations.
 _REALISATIONS = (1, 100_000)
+#: Largest receiver distance from the track, m, for predict, passage_signal, the command line
+#: and the FMU alike (docs/resources.md, "Why 200 m"): the paper's measurements and transfer
+#: functions span 3-64 m; at 200 m the predicted overall level is 55-59 dB below that at 10 m
+#: (standard and site W, 160 km/h: a few um/s, below perception and the ambient level), the
+#: bands above 31.5 Hz 43-97 dB down (material damping and spreading); and at distances near
+#: the train's length (250 m) the whole train is one compact source while the scattered and
+#: dynamic loads act on a 100 m section only. Cost does not decide it: 200 m costs what 10 m
+#: costs (docs/resources.md).
+MAX_DISTANCE = 200.0
+#: Most receiver distances of one prediction: the soil's Bessel table grows with their number
+#: (100 distances up to 200 m: 2.5 GB peak; docs/resources.md).
+MAX_DISTANCES = 100
 
 #: The options, in predict's parameter order (the order the case layer checks them in).
 OPTIONS: tuple[Option, ...] = (
@@ -181,8 +198,9 @@ OPTIONS: tuple[Option, ...] = (
     ),
     Option(
         name="stiffness_scatter",
-        help="support stiffness scatter q of formula 24: k_0 (1 + q rand), rand ~ U(-1, 1)",
-        default=0.5,
+        help="support stiffness scatter q of formula 24: k_0 (1 + q rand), rand ~ U(-1, 1) "
+        f"(default: the track's own, if its file gives one, else {DEFAULT_STIFFNESS_SCATTER:g})",
+        default=None,
         unit="",
         low=_SCATTER[0],
         high=_SCATTER[1],
@@ -196,7 +214,8 @@ OPTIONS: tuple[Option, ...] = (
         unit="m",
         low=0.0,
         low_open=True,
-        fmu=Limits(1.0, 200.0, "m"),
+        high=MAX_DISTANCE,
+        fmu=Limits(1.0, MAX_DISTANCE, "m"),
         checked=False,
     ),
     Option(
@@ -291,6 +310,25 @@ OPTIONS: tuple[Option, ...] = (
         default=1.0,
         low=0.25,
         high=4.0,
+    ),
+    Option(
+        name="building",
+        help="a building the vibration reaches (a name in models/buildings or a building "
+        "file): adds its floor's vibration and the room's ground-borne noise (default: none, "
+        "the free field)",
+        default=None,
+        checked=False,
+    ),
+    Option(
+        name="storey",
+        help="the building's storey whose floor and room are reported (1: the first suspended "
+        "floor above the foundation; at most the building's storeys)",
+        default=1,
+        low=1,
+        high=30,
+        integer=True,
+        fmu=Limits(1, 30, integer=True),
+        checked=False,
     ),
     Option(
         name="sampling_rate",

@@ -101,11 +101,14 @@ from scipy import fft
 
 from ..base.finite import check_finite
 from ..base.memo import cached
+from ..base.validate import check_choice
 from ..physics.bands import BandGrid
+from ..physics.building._time import LEVEL_FLOOR, TIME_CONSTANTS, time_weighted_level
 from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints
 from ..physics.track import Track
 from ..physics.vehicle import Vehicle
+from .building import building_signals
 from .case import (
     MAX_SAMPLING_RATE,  # noqa: F401 - the bound of sampling_rate, named here as before
     ArgumentError,
@@ -116,20 +119,33 @@ from .case import (
     with_sampling,
 )
 from .matching import match_bands
+from .resources import check_signal, signal_bytes
 from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
+    SOURCE_LINE_QUADRATURE,
     Arrivals,
     line_statistics,
+    soil_frequencies,
     soil_line_step,
     source_lines,
     source_transfer,
 )
 from .sources import dynamic_sources, grid_transfer, quasi_static
 
-__all__ = ["PassageSignal", "passage_signal", "passage_signal_case"]
+__all__ = [
+    "PassageSignal",
+    "check_signal_memory",
+    "passage_memory",
+    "passage_samples",
+    "passage_signal",
+    "passage_signal_case",
+]
 
 #: Ringing time of the track filter and the soil after a source acts, s: the smallest margin
 #: t_m of the passage window, and the margin of the source window.
 RINGING_TIME = 0.25
+#: Zeros after a passage through a building, s: its floors ring down (a mode of ζ = 1 % at
+#: 10 Hz decays by e^{−2.5} in 4 s) without wrapping round the filter's FFT.
+BUILDING_RINGING = 4.0
 #: Distance the train covers in the margin t_m of the passage window, m (quasi-static tails).
 MARGIN_DISTANCE = 50.0
 #: Wave speed of the travel time r_max / c, as a fraction of the slowest shear-wave velocity.
@@ -169,6 +185,18 @@ class PassageSignal:
         Train speed, m/s.
     settings : dict
         How the signal was made (seed, scatter, filter, window lengths, grid steps, ...).
+    floor_velocity : ndarray or None
+        With a building: the vertical velocity of the floor centre of ``settings["storey"]``,
+        m/s (the ground velocity through the building; the building's ringing after ``end``
+        is cut off with the record); None without one.
+    floor_acceleration : ndarray or None
+        With a building: its time derivative, m/s² (spectral derivative).
+    room_pressure_A : ndarray or None
+        With a building: the room's A-weighted sound pressure, Pa (a zero-phase signal whose
+        spectrum is the diffuse-field estimate of :mod:`railvib.physics.building`).
+    room_level_A : ndarray or None
+        With a building: L_pA,F(t), the room's A-weighted level with the Fast time weighting,
+        dB re 20 µPa (:meth:`room_level` for Slow).
     """
 
     time: np.ndarray
@@ -184,6 +212,18 @@ class PassageSignal:
     distance: float
     speed: float
     settings: dict = field(default_factory=dict)
+    floor_velocity: np.ndarray | None = None
+    floor_acceleration: np.ndarray | None = None
+    room_pressure_A: np.ndarray | None = None  # noqa: N815 (the quantity's name, p_A)
+    room_level_A: np.ndarray | None = None  # noqa: N815 (the quantity's name, L_pA)
+
+    def room_level(self, weighting: str = "fast") -> np.ndarray:
+        """L_pA(t) with the ``"fast"`` (τ = 0.125 s) or ``"slow"`` (τ = 1 s) time weighting,
+        dB re 20 µPa (a building's signal only)."""
+        if self.room_pressure_A is None:
+            raise ValueError("room_level needs a passage signal computed with a building")
+        check_choice("weighting", weighting, tuple(TIME_CONSTANTS))
+        return time_weighted_level(self.room_pressure_A, self.sampling_rate, weighting)
 
     @property
     def duration(self) -> float:
@@ -208,7 +248,7 @@ def passage_signal(
     speed: float,
     sampling_rate: float = 1024.0,
     duration: float | None = None,
-    stiffness_scatter: float = 0.5,
+    stiffness_scatter: float | None = None,
     distance: float = 10.0,
     scenario: object | None = None,
     track: Track | None = None,
@@ -225,6 +265,8 @@ def passage_signal(
     unevenness: object = "paper",
     axle_box_acceleration: object = None,
     refinement: float = 1.0,
+    building: object = None,
+    storey: int = 1,
 ) -> PassageSignal:
     """Synthesise the vertical ground velocity of one train passage at one receiver.
 
@@ -242,8 +284,9 @@ def passage_signal(
     duration : float, optional
         Length of the returned signal from ``start``, s, at least the passage window (zeros
         after ``end``); default the passage window.
-    stiffness_scatter : float
-        q of formula 24, in [0, 0.95].
+    stiffness_scatter : float or None
+        q of formula 24, in [0, 0.95] (None: the track's own, else 0.5, as for
+        :func:`railvib.predict`).
     distance : float
         Receiver distance from the track centre line, m, > 0 (one receiver).
     scenario, track, soil, vehicle, irregularities, points, wheelset_mass, axle_load :
@@ -263,6 +306,9 @@ def passage_signal(
     refinement : float
         Factor on every quadrature and grid of the numerics, in [0.25, 4], as for
         :func:`railvib.predict`.
+    building, storey :
+        A building at ``distance`` and its storey, as for :func:`railvib.predict`: adds the
+        floor's velocity and the room's A-weighted level.
 
     Returns
     -------
@@ -275,7 +321,8 @@ def passage_signal(
 def passage_signal_case(
     case: SignalCase | Case, *, sampling_rate: float = 1024.0, duration: float | None = None
 ) -> PassageSignal:
-    """The :class:`PassageSignal` of a resolved case (no checks beyond the sampling).
+    """The :class:`PassageSignal` of a resolved case (no checks beyond the sampling and the
+    estimated memory, :func:`check_signal_memory`).
 
     Parameters
     ----------
@@ -290,9 +337,43 @@ def passage_signal_case(
     """
     if isinstance(case, Case):
         case = with_sampling(case, sampling_rate, duration)
+    check_signal_memory(case)
     if not case.reproducible:
         return _passage(case)
     return cached("passage_signal", case, lambda: _passage(case))
+
+
+def check_signal_memory(signal: SignalCase) -> None:
+    """Refuse, before any work, a passage whose estimated memory exceeds the limit
+    (:func:`railvib.engine.resources.check_signal`: its record, its source lines)."""
+    check_signal(signal.case, sampling_rate=signal.sampling_rate, **_memory_sizes(signal))
+
+
+def passage_memory(signal: SignalCase) -> float:
+    """The a-priori bound of the peak memory of the passage ``signal``, bytes
+    (:func:`railvib.engine.resources.signal_bytes`)."""
+    return signal_bytes(signal.case, **_memory_sizes(signal))
+
+
+def passage_samples(signal: SignalCase) -> int:
+    """The number of samples of the passage ``signal`` (of its ``velocity``)."""
+    return _windows(signal).n_out
+
+
+def _memory_sizes(signal: SignalCase) -> dict:
+    """What a passage's memory grows with: its record and output lengths (samples), the
+    frequencies of the soil's work on its source lines and that work's quadrature."""
+    w = _windows(signal)
+    f_source = _lines(w.n_source, w.fs, w.f_top)
+    case = signal.case
+    return {
+        "record": w.n_window,
+        "output": w.n_out,
+        "source_frequencies": soil_frequencies(
+            case.soil, case.distances, f_source, case.points, case.numerics
+        ),
+        "quadrature": case.numerics.source_lines,
+    }
 
 
 @dataclass(frozen=True)
@@ -415,15 +496,28 @@ def _passage(signal: SignalCase) -> PassageSignal:
 
     time = w.start + np.arange(w.n_out) / w.fs
     time.setflags(write=False)
-    _check_signal(
-        case,
-        w,
-        time,
-        velocity=velocity,
-        acceleration=acceleration,
-        static=static,
-        dynamic=dynamic_part,
-    )
+    parts = {
+        "velocity": velocity,
+        "acceleration": acceleration,
+        "static": static,
+        "dynamic": dynamic_part,
+    }
+    inside = {}
+    if case.building is not None:
+        through = building_signals(case, velocity, w.fs, int(np.ceil(BUILDING_RINGING * w.fs)))
+        parts.update(
+            floor_velocity=through.floor_velocity,
+            floor_acceleration=through.floor_acceleration,
+            room_pressure_A=through.room_pressure_a,
+            room_level_A=through.room_level_a,
+        )
+        inside = {
+            "floor_velocity": padded(through.floor_velocity),
+            "floor_acceleration": padded(through.floor_acceleration),
+            "room_pressure_A": padded(through.room_pressure_a),
+            "room_level_A": _level_padded(through.room_level_a, w.n_out),
+        }
+    _check_signal(case, w, time, **parts)
     return PassageSignal(
         time=time,
         velocity=padded(velocity),
@@ -438,7 +532,16 @@ def _passage(signal: SignalCase) -> PassageSignal:
         distance=case.distance[0],
         speed=case.speed,
         settings=_settings(case, w, f_source, n_fft, gains),
+        **inside,
     )
+
+
+def _level_padded(level: np.ndarray, n_out: int) -> np.ndarray:
+    """A level record extended to ``n_out`` samples with silence (LEVEL_FLOOR), read-only."""
+    out = np.full(n_out, LEVEL_FLOOR)
+    out[: level.size] = level
+    out.setflags(write=False)
+    return out
 
 
 def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) -> dict:

@@ -35,6 +35,7 @@ __all__ = [
     "Arrivals",
     "line_filter",
     "line_statistics",
+    "soil_frequencies",
     "soil_line_step",
     "source_lines",
     "source_transfer",
@@ -195,17 +196,26 @@ def source_transfer(
 SOURCE_LINE_QUADRATURE = NUMERICS.source_lines
 
 
+def soil_frequencies(
+    soil: object, x: np.ndarray, f: np.ndarray, points, numerics: Numerics = NUMERICS
+) -> np.ndarray:
+    """The frequencies (Hz) at which :func:`source_transfer` computes H_S for the source lines
+    ``f``: the lines themselves, or for lines finer than :func:`soil_line_step` (at
+    ``numerics.line_nodes_per_period``) that step's nodes over their range."""
+    step = soil_line_step(soil, x, points, numerics.line_nodes_per_period)
+    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
+        return f
+    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
+    return np.linspace(f[0], f[-1], count)
+
+
 def _transfer_on_lines(soil: object, x: np.ndarray, f: np.ndarray, points, numerics: Numerics):
     """:func:`source_transfer` as a function of a slice of the lines ``f``: on a slow train's
     fine lines the spline is evaluated block by block, never on all lines at once."""
-    step = soil_line_step(soil, x, points, numerics.line_nodes_per_period)
-    quadrature = numerics.source_lines
-    if f.size < 8 or not np.isfinite(step) or f[1] - f[0] >= step:
-        table = point_transfer_table(soil, x, f, points, quadrature)
+    nodes = soil_frequencies(soil, x, f, points, numerics)
+    table = point_transfer_table(soil, x, nodes, points, numerics.source_lines)
+    if nodes is f:
         return lambda part: table[..., part]
-    count = max(4, int(np.ceil((f[-1] - f[0]) / step)) + 1)
-    nodes = np.linspace(f[0], f[-1], count)
-    table = point_transfer_table(soil, x, nodes, points, quadrature)
     # deferred: scipy.interpolate (and scipy.optimize) only for a slow passage's fine lines
     from scipy.interpolate import CubicSpline
 

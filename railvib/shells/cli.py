@@ -22,13 +22,14 @@ import numpy as np
 from ..base.finite import NonFiniteResult
 from ..base.validate import ArgumentError
 from ..engine.case import check_seed, prediction_case
-from ..engine.options import OPTION
+from ..engine.options import MAX_DISTANCES, OPTION
 from ..engine.predict import predict_case
 from ..io.measured import read_axle_box_csv
 from ..io.models import list_models, load_scenario, models_directory
 from ..physics.bands import BandGrid, nominal_centres
 from .arguments import (
     OPTIONAL_PACKAGES,
+    Parser,
     add_option,
     add_soil,
     add_speed,
@@ -47,6 +48,8 @@ from .assess_cli import run as _assess
 from .figures import figure_names, reproduce
 from .fit_cli import add_parser as _add_fit_parser
 from .fit_cli import run as _fit
+from .mitigation_cli import add_parser as _add_mitigation_parser
+from .mitigation_cli import run as _mitigation
 from .plotting import new_figure, plot_band_spectrum, save_figure, third_octave_axes
 from .sweep_cli import add_parser as add_sweep
 from .sweep_cli import run as run_sweep
@@ -56,17 +59,9 @@ from .uncertainty_cli import run as run_uncertainty
 __all__ = ["main"]
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with exit code 2 and a one-line message for every usage error."""
-
-    def error(self, message: str) -> None:  # pragma: no cover - argparse calls exit
-        self.print_usage(sys.stderr)
-        self.exit(2, f"railvib: error: {message}\n")
-
-
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="railvib", description=__doc__.splitlines()[0])
-    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = Parser(prog="railvib", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_predict_parser(commands)
     commands.add_parser(
         "models",
@@ -80,6 +75,7 @@ def _parser() -> argparse.ArgumentParser:
     add_sweep(commands)
     _add_fit_parser(commands)
     add_uncertainty(commands)
+    _add_mitigation_parser(commands)
     return parser
 
 
@@ -100,7 +96,8 @@ def _add_predict_parser(commands) -> None:
         "distance",
         nargs="+",
         default=None,
-        help="distances from the track, m, > 0 (default: the scenario's)",
+        help=f"distances from the track, m, one or more in {OPTION['distance'].allowed}, at "
+        f"most {MAX_DISTANCES} (default: the scenario's)",
     )
     for name in ("method", "realisations", "seed", "support", "pulse_filter"):
         add_option(predict, name)
@@ -113,6 +110,8 @@ def _add_predict_parser(commands) -> None:
     )
     add_option(predict, "refinement")
     add_option(predict, "unevenness")
+    add_option(predict, "building")
+    add_option(predict, "storey")
     predict.add_argument(
         "--axle-box-acceleration",
         nargs="+",
@@ -178,6 +177,8 @@ def main(argv: list[str] | None = None) -> int:
             return _fit(args)
         if args.command == "uncertainty":
             return run_uncertainty(args)
+        if args.command == "mitigation":
+            return _mitigation(args)
         return _figures(args)
     except ArgumentError as error:
         print(f"railvib: error: {_option_message(error, args)}", file=sys.stderr)
@@ -239,7 +240,7 @@ def _predict(args: argparse.Namespace) -> int:
             else BandGrid(points_per_band=args.points_per_band),
             **case_options(args, ("stiffness_scatter", "method", "realisations", "seed")),
             **case_options(args, ("refinement",)),
-            **case_options(args, ("support", "pulse_filter")),
+            **case_options(args, ("support", "pulse_filter", "building", "storey")),
             **_excitation_options(args),
         }
     )
@@ -292,6 +293,16 @@ _COLUMNS = (
     ("v_scattered_m_per_s", "v_scatt/(m/s)", "scattered"),
     ("v_dynamic_m_per_s", "v_dyn/(m/s)", "dynamic"),
 )
+#: With a building: its columns (the total through the building; the room's band level).
+_BUILDING_COLUMNS = (
+    ("v_foundation_m_per_s", "v_fnd/(m/s)", "foundation"),
+    ("v_floor_m_per_s", "v_floor/(m/s)", "floor"),
+    ("L_p_dB", "L_p/dB", "noise"),
+)
+
+
+def _columns(prediction) -> tuple:
+    return _COLUMNS + (_BUILDING_COLUMNS if prediction.floor is not None else ())
 
 
 def _table(prediction, scenario: str) -> str:
@@ -308,17 +319,28 @@ def _table(prediction, scenario: str) -> str:
     if "excitation" in settings:  # issue 15: a non-default input of the dynamic loads
         source = settings.get("unevenness", "measured axle-box accelerations (m_W a)")
         lines.append(f"dynamic loads from: {settings['excitation']}, {source}")
-    headings = [heading for _, heading, _ in _COLUMNS] + ["F_dyn/N"]
+    if prediction.floor is not None:
+        lines.append(
+            f"building {settings['building']}, storey {settings['storey']}: foundation and "
+            "floor centre (total), the room's ground-borne noise L_p in dB re 20 uPa"
+        )
+    columns = _columns(prediction)
+    headings = [heading for _, heading, _ in columns] + ["F_dyn/N"]
     for i, x in enumerate(np.atleast_1d(prediction.distance)):
         lines.append("")
         lines.append(f"distance {x:g} m")
         lines.append(f"{'f/Hz':>7} " + " ".join(f"{h:>14}" for h in headings))
         for j, fc in enumerate(prediction.nominal_centres):
-            values = [np.atleast_2d(getattr(prediction, a))[i, j] for _, _, a in _COLUMNS]
+            values = [np.atleast_2d(getattr(prediction, a))[i, j] for _, _, a in columns]
             values.append(prediction.dynamic_load[j])
             lines.append(f"{fc:7g} " + " ".join(f"{v:14.4e}" for v in values))
         rms = np.sqrt(np.sum(np.atleast_2d(prediction.total)[i] ** 2))
         lines.append(f"{'rms':>7} {rms:14.4e}")
+        if prediction.floor is not None:
+            level = np.atleast_1d(prediction.noise_A)[i]
+            lines.append(
+                f"{'L_pA':>7} {level:14.1f} dB(A) in the room of storey {settings['storey']}"
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -338,9 +360,12 @@ def _render(prediction, kind: str, scenario: str) -> str:
                 "velocity": "m/s (band rms over the reference time)",
                 "force": "N",
                 "distance": "m",
+                **({} if prediction.floor is None else {"L_p": "dB re 20 uPa", "L_pA": "dB(A)"}),
             },
             "bands": rows,
         }
+        if prediction.floor is not None:
+            payload["L_pA_dBA"] = [float(v) for v in np.atleast_1d(prediction.noise_A)]
         return json.dumps(payload, indent=2) + "\n"
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
@@ -355,7 +380,7 @@ def _rows(prediction) -> list[dict]:
     for i, x in enumerate(distances):
         for j, fc in enumerate(prediction.nominal_centres):
             row = {"distance_m": float(x), "band_centre_Hz": float(fc)}
-            for name, _, attribute in _COLUMNS:
+            for name, _, attribute in _columns(prediction):
                 row[name] = float(np.atleast_2d(getattr(prediction, attribute))[i, j])
             row["F_dynamic_N"] = float(prediction.dynamic_load[j])
             rows.append(row)

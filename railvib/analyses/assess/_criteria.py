@@ -1,22 +1,30 @@
 """Guide values of the standards, from ``models/criteria/*.toml``; each value names its source.
 
-Three sets: ``din4150_2`` (DIN 4150-2 A_u, A_o, A_r by table, area class and day/night),
-``fta_2018`` (FTA VdB criteria by land-use category and event frequency) and ``ns8176``
-(NS 8176 classes A-D of v_w,95). The files document their sources; this module checks their
-structure and values once, with messages that name the file, the key and the value.
+Five sets: ``din4150_2`` (DIN 4150-2 A_u, A_o, A_r by table, area class and day/night),
+``fta_2018`` (FTA VdB criteria by land-use category and event frequency), ``ns8176``
+(NS 8176 classes A-D of v_w,95), ``sbr_b`` (SBR guideline B A1, A2, A3 by building function,
+situation and day/evening/night) and ``bs6472_1`` (BS 6472-1 VDV ranges of adverse comment by
+period and building type). The files document their sources; this module checks their structure
+and values once, with messages that name the file, the key and the value. The SBR and BS sets
+are built by :mod:`._criteria_sbr_bs6472`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ...io.models import _display, _parse, models_directory
+from ._criteria_sbr_bs6472 import bs6472, sbr
+from ._toml import number as _number
+from ._toml import ordered_triple, period_hours, periods_table
+from ._toml import table as _table
 
 __all__ = ["DinCriteria", "FtaCriteria", "GuideValues", "NsCriteria", "load_criteria"]
 
 PERIODS = ("day", "night")
+#: The criteria sets of ``models/criteria``.
+CRITERIA = ("din4150_2", "fta_2018", "ns8176", "sbr_b", "bs6472_1")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -38,6 +46,7 @@ class DinCriteria:
     night_hours: float
     cycle: float
     zero_threshold: float
+    periods: dict = field(default_factory=dict)
     sources: dict = field(default_factory=dict)
     path: str = ""
 
@@ -66,6 +75,7 @@ class FtaCriteria:
     reference_velocity: float
     sources: dict = field(default_factory=dict)
     path: str = ""
+    noise: dict = field(default_factory=dict)
 
     def frequency(self, events_per_day: float) -> str:
         """ "frequent" (> frequent_above), "infrequent" (< infrequent_below) or "occasional"."""
@@ -84,6 +94,12 @@ class FtaCriteria:
             )
         label = self.frequency(events_per_day)
         return label, self.categories[category][label]
+
+    def noise_criterion(self, category: int, events_per_day: float) -> tuple[str, float | None]:
+        """(event frequency, ground-borne noise criterion in dB(A), or None where the category
+        has none) for land-use ``category`` and events per day."""
+        label, _ = self.criterion(category, events_per_day)
+        return label, self.noise.get(category, {}).get(label)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -118,15 +134,25 @@ def criteria_directory() -> Path:
     return models_directory() / "criteria"
 
 
-def load_criteria(name: str) -> DinCriteria | FtaCriteria | NsCriteria:
-    """Read the criteria set ``name`` ("din4150_2", "fta_2018" or "ns8176").
+def load_criteria(name: str):
+    """Read the criteria set ``name`` (one of :data:`CRITERIA`).
+
+    Returns
+    -------
+    DinCriteria, FtaCriteria, NsCriteria, SbrCriteria or BsCriteria
 
     Raises
     ------
     ValueError
         If the name is unknown or the file is malformed (the message names file, key, value).
     """
-    builders = {"din4150_2": _din, "fta_2018": _fta, "ns8176": _ns}
+    builders = {
+        "din4150_2": _din,
+        "fta_2018": _fta,
+        "ns8176": _ns,
+        "sbr_b": sbr,
+        "bs6472_1": bs6472,
+    }
     if name not in builders:
         raise ValueError(f"criteria must be one of {', '.join(builders)}, got {name!r}")
     path = criteria_directory() / f"{name}.toml"
@@ -138,21 +164,6 @@ def load_criteria(name: str) -> DinCriteria | FtaCriteria | NsCriteria:
     if key not in _CACHE:
         _CACHE[key] = builders[name](_parse(data, path), path)
     return _CACHE[key]
-
-
-def _number(value: object, where: str, path: Path, *, low: float = 0.0) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ValueError(f"{_display(path)}: {where} must be a finite number, got {value!r}")
-    if not value > low:
-        raise ValueError(f"{_display(path)}: {where} must lie in ({low:g}, inf), got {value!r}")
-    return float(value)
-
-
-def _table(data: dict, key: str, path: Path) -> dict:
-    value = data.get(key)
-    if not isinstance(value, dict):
-        raise ValueError(f"{_display(path)}: missing table [{key}]")
-    return value
 
 
 def _din(data: dict, path: Path) -> DinCriteria:
@@ -171,32 +182,38 @@ def _din(data: dict, path: Path) -> DinCriteria:
         tables[table_name] = rows
     sources = {name: table.get("source", "") for name, table in data["tables"].items()}
     sources["evaluation"] = evaluation.get("source", "")
+    day_hours = _number(evaluation.get("day_hours"), "evaluation.day_hours", path)
+    night_hours = _number(evaluation.get("night_hours"), "evaluation.night_hours", path)
+    periods = periods_table(data, path, PERIODS)
+    for period, hours in (("day", day_hours), ("night", night_hours)):
+        if period_hours(periods[period]) != hours:
+            raise ValueError(
+                f"{_display(path)}: periods.{period} {list(periods[period])} must span "
+                f"evaluation.{period}_hours = {hours:g} h"
+            )
     return DinCriteria(
         tables=tables,
         areas=dict(areas),
-        day_hours=_number(evaluation.get("day_hours"), "evaluation.day_hours", path),
-        night_hours=_number(evaluation.get("night_hours"), "evaluation.night_hours", path),
+        day_hours=day_hours,
+        night_hours=night_hours,
         cycle=_number(evaluation.get("cycle"), "evaluation.cycle", path),
         zero_threshold=_number(
             evaluation.get("zero_threshold"), "evaluation.zero_threshold", path, low=-1e-300
         ),
+        periods=periods,
         sources=sources,
         path=str(path),
     )
 
 
 def _guide(value: object, where: str, path: Path) -> GuideValues:
-    if not isinstance(value, list) or len(value) != 3:
-        raise ValueError(f"{_display(path)}: {where} must be [A_u, A_o, A_r], got {value!r}")
-    a_u, a_o, a_r = (_number(v, where, path) for v in value)
-    if not a_r <= a_u <= a_o:
-        raise ValueError(f"{_display(path)}: {where} must satisfy A_r <= A_u <= A_o, got {value!r}")
+    a_u, a_o, a_r = ordered_triple(value, where, path, ("A_u", "A_o", "A_r"))
     return GuideValues(A_u=a_u, A_o=a_o, A_r=a_r)
 
 
 def _fta(data: dict, path: Path) -> FtaCriteria:
     frequency = _table(data, "event_frequency", path)
-    categories = {}
+    categories, noise = {}, {}
     for key, table in _table(data, "categories", path).items():
         if not key.isdigit():
             raise ValueError(f"{_display(path)}: categories.{key}: a category must be a number")
@@ -204,6 +221,15 @@ def _fta(data: dict, path: Path) -> FtaCriteria:
             label: _number(table.get(label), f"categories.{key}.{label}", path)
             for label in ("frequent", "occasional", "infrequent")
         }
+        if "ground_borne_noise" in table:
+            levels = table["ground_borne_noise"]
+            where = f"categories.{key}.ground_borne_noise"
+            if not isinstance(levels, dict):
+                raise ValueError(f"{_display(path)}: {where}: must be a table")
+            noise[int(key)] = {
+                label: _number(levels.get(label), f"{where}.{label}", path)
+                for label in ("frequent", "occasional", "infrequent")
+            }
     return FtaCriteria(
         categories=categories,
         frequent_above=_number(frequency.get("frequent_above"), "frequent_above", path),
@@ -211,6 +237,7 @@ def _fta(data: dict, path: Path) -> FtaCriteria:
         reference_velocity=_number(data.get("reference_velocity"), "reference_velocity", path),
         sources={str(k): t.get("source", "") for k, t in data["categories"].items()},
         path=str(path),
+        noise=noise,
     )
 
 

@@ -55,8 +55,9 @@ class UncertaintyResult:
     values : dict of str to ndarray
         Per sample: ``v_total_m_per_s``, ``v_static_m_per_s``, ``v_dynamic_m_per_s``
         (samples × distances × bands) and ``v_rms_m_per_s``, ``kb_fmax``, ``vdb_max``,
-        ``v_w_max_m_per_s``, ``kb_ftr_day``, ``kb_ftr_night`` (samples × distances); NaN only
-        where a sample failed.
+        ``v_w_max_m_per_s``, ``vdv_m_per_s1_75`` and the ratings of the periods whose trains
+        the spec gives (``kb_ftr_day``, ``v_per_mm_per_s_evening``, ``vdv_night``, ...;
+        :attr:`distance_fields`) (samples × distances); NaN only where a sample failed.
     failures : dict of int to str
         Sample index -> message naming the sample's inputs.
     summary : dict
@@ -82,6 +83,11 @@ class UncertaintyResult:
         return BandGrid(points_per_band=self.spec.points_per_band).nominal
 
     @property
+    def distance_fields(self) -> tuple[str, ...]:
+        """The per-distance numbers of a sample: the passage's and the ratings of its trains."""
+        return distance_fields(self.spec)
+
+    @property
     def succeeded(self) -> np.ndarray:
         """Indices of the samples that succeeded."""
         return np.array([i for i in range(self.samples) if i not in self.failures], dtype=int)
@@ -94,7 +100,7 @@ class UncertaintyResult:
         """One row per sample × distance: ``sample``, ``distance_m``, every input, the passage
         seed and the per-distance numbers (``repr``-exact floats); failed samples left out."""
         names = self.spec.names
-        columns = ["sample", "distance_m", *names, "passage_seed", *_samples.DISTANCE_FIELDS]
+        columns = ["sample", "distance_m", *names, "passage_seed", *self.distance_fields]
         buffer = io.StringIO()
         writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
         writer.writeheader()
@@ -102,7 +108,7 @@ class UncertaintyResult:
             for j, x in enumerate(self.spec.distances):
                 row = {"sample": int(i), "distance_m": x, **self.inputs[i]}
                 row["passage_seed"] = int(self.passage_seeds[i])
-                row.update({k: float(self.values[k][i, j]) for k in _samples.DISTANCE_FIELDS})
+                row.update({k: float(self.values[k][i, j]) for k in self.distance_fields})
                 writer.writerow(row)
         return buffer.getvalue()
 
@@ -144,7 +150,7 @@ class UncertaintyResult:
                 ("percentile", "distance", "band_centre"),
                 np.array(per),
             )
-        for name in _samples.DISTANCE_FIELDS:
+        for name in self.distance_fields:
             variables[name] = (("sample", "distance"), self.values[name][ok])
         for name in self.spec.names:
             variables[f"input_{name}"] = (
@@ -215,8 +221,7 @@ def uncertainty(
     settings = {
         "distances": spec.distances,
         "sampling_rate": spec.sampling_rate,
-        "passages_day": spec.assessment["passages_day"],
-        "passages_night": spec.assessment["passages_night"],
+        "trains": _summary.trains(spec.assessment),
     }
     items = [(i, arguments[i], int(seeds[i])) for i in range(samples)]
     report = progress_reporter(progress, "uncertainty", "samples")
@@ -239,30 +244,47 @@ def uncertainty(
     )
 
 
+def distance_fields(spec: Spec) -> tuple[str, ...]:
+    """A sample's per-distance numbers for ``spec``: the passage's (with a building, the floor's
+    and the room's L_pA,Fmax), then the ratings of the periods whose trains the spec gives."""
+    room = (_samples.BUILDING_FIELD,) if spec.building is not None else ()
+    rated = _samples.rated_fields(_summary.trains(spec.assessment))
+    return _samples.DISTANCE_FIELDS + room + rated
+
+
 def _require_packages() -> None:
-    for package, purpose in (("distributed", "its Dask cluster"), ("SALib", "the sensitivity")):
-        try:
-            __import__(package)
-        except ImportError:
-            raise ValueError(
-                f"railvib uncertainty needs {package} for {purpose}, which is not installed: "
-                "pip install 'railvib[uncertainty]'"
-            ) from None
+    """ValueError naming every missing package at once (the uncertainty extra has them all)."""
+    needed = {"distributed": "its Dask cluster", "SALib": "the sensitivity"}
+    missing = [f"{name} (for {purpose})" for name, purpose in needed.items() if not _has(name)]
+    if missing:
+        raise ValueError(
+            f"railvib uncertainty needs {' and '.join(missing)}, which "
+            f"{'is' if len(missing) == 1 else 'are'} not installed: "
+            "pip install 'railvib[uncertainty]'"
+        )
+
+
+def _has(package: str) -> bool:
+    try:
+        __import__(package)
+    except ImportError:
+        return False
+    return True
 
 
 def _collect(spec: Spec, samples: int, rows: list, outcomes: dict) -> tuple[dict, dict]:
     bands = BandGrid(points_per_band=spec.points_per_band).nominal.size
     n_x = len(spec.distances)
     values = {name: np.full((samples, n_x, bands), np.nan) for name in _samples.BAND_FIELDS}
-    values.update({name: np.full((samples, n_x), np.nan) for name in _samples.DISTANCE_FIELDS})
+    values.update({name: np.full((samples, n_x), np.nan) for name in distance_fields(spec)})
     failures = {}
     for i in range(samples):
-        sample, message = outcomes.get(i, (None, "no result was returned"))
+        sample, message = outcomes.get(i, (None, "failed: no result was returned"))
         if message is None:
             bad = [k for k in values if not np.all(np.isfinite(sample[k]))]
-            message = f"non-finite {', '.join(bad)}" if bad else None
+            message = f"failed: non-finite {', '.join(bad)}" if bad else None
         if message is not None:
-            failures[i] = f"sample {i} ({describe(rows[i])}) failed: {message}"
+            failures[i] = f"sample {i} ({describe(rows[i])}) {message}"
             continue
         for name in values:
             values[name][i] = sample[name]
@@ -282,6 +304,7 @@ def _summarise(spec, samples, seed, matrix, rows, values, failures) -> dict:
         "band_centre_Hz": BandGrid(points_per_band=spec.points_per_band).nominal.tolist(),
         "inputs": {d.name: {"distribution": d.kind, **d.parameters} for d in spec.inputs},
         "assessment": dict(spec.assessment),
+        "judged_on": spec.judged_on,
         "failed": {str(i): message for i, message in sorted(failures.items())},
     }
     if spec.ensemble:
@@ -299,16 +322,17 @@ def _summarise(spec, samples, seed, matrix, rows, values, failures) -> dict:
         ("vdb_max", "vdb_max"),
     ):
         summary[key] = _summary.percentiles(values[name][ok])
-    numbers = {k: values[k][ok] for k in _samples.DISTANCE_FIELDS}
+    if spec.building is not None:
+        summary[_samples.BUILDING_FIELD] = _summary.percentiles(values[_samples.BUILDING_FIELD][ok])
+    numbers = {k: values[k][ok] for k in distance_fields(spec)}
     limits = _summary.guides(spec.assessment)
-    fractions, intervals = _summary.exceedance(_summary.flags(numbers, limits), seed)
+    failing, not_judged = _summary.flags(numbers, limits)
+    fractions, intervals = _summary.exceedance(failing, seed)
     summary["exceedance"] = fractions
     summary["exceedance_interval"] = intervals
-    summary["limits"] = {
-        "DIN 4150-2": {p: vars(g) for p, g in limits["din"].items()},
-        "FTA 2018 VdB_max": limits["fta"][1],
-        "NS 8176 v_w_max_m_per_s": limits["ns"][1],
-    }
+    summary["not_judged"] = not_judged
+    summary["trains"] = limits["trains"]
+    summary["limits"] = _summary.limits_payload(limits)
     outputs = {"v_rms_m_per_s": numbers["v_rms_m_per_s"], "kb_fmax": numbers["kb_fmax"]}
     summary["sensitivity"] = _summary.sensitivity(spec.varied, matrix[ok], outputs, seed)
     summary["sensitivity_method"] = (

@@ -6,7 +6,7 @@ A spec is a TOML file (or the same content as a dict)::
     speed_kmh = 160.0            # or a [vary] entry
     distance = [10.0, 30.0]      # m
     [assessment]                 # optional; the options and defaults of `railvib assess`
-    passages_day = 120
+    passages_day = 120           # or timetable = "trains.csv" (or 24 hourly counts)
     passages_night = 20
     [vary]
     layer1_thickness = { distribution = "uniform", low = 9.0, high = 13.0 }
@@ -35,7 +35,9 @@ from ...io.models import load_scenario
 from ...physics.bands import BandGrid
 from ...physics.excitation import RoughnessSpectrum
 from ...physics.soil import HalfSpace, Layer, LayeredSoil
-from ..assess._criteria import load_criteria
+from ..assess._criteria import CRITERIA, load_criteria
+from ..assess._traffic import Timetable, read_timetable
+from ._building import BUILDING_INPUTS, applicable, building_with, read_building
 
 __all__ = ["ASSESSMENT_DEFAULTS", "INPUTS", "Distribution", "Spec", "read_spec"]
 
@@ -56,14 +58,18 @@ INPUTS = {
 #: Soil properties: input suffix -> (field, unit); layerN_<suffix> and halfspace_<suffix>.
 LAYER_FIELDS = {"thickness": "m", "shear_wave_velocity": "m/s", "damping": "1"}
 HALFSPACE_FIELDS = {"shear_wave_velocity": "m/s", "damping": "1"}
-#: The assessment's options and their defaults (those of ``railvib assess``).
+#: The assessment's options and their defaults (those of ``railvib assess``; None: not given).
 ASSESSMENT_DEFAULTS = {
     "area": "residential",
     "din_table": "rail",
-    "passages_day": 0.0,
-    "passages_night": 0.0,
+    "passages_day": None,
+    "passages_night": None,
+    "timetable": None,
     "fta_category": 2,
     "ns_class": "C",
+    "sbr_function": "dwelling",
+    "sbr_situation": "new",
+    "bs6472_building": "residential",
 }
 #: Largest numbers of passages in the evaluation times (16 h and 8 h of 30 s cycles).
 MAX_PASSAGES = {"day": 1920, "night": 960}
@@ -80,6 +86,8 @@ TOP_KEYS = (
     "points_per_band",
     "unevenness",
     "axle_box_acceleration",
+    "building",
+    "storey",
 )
 #: The input of a soil ensemble (the index of the ensemble's model drawn).
 ENSEMBLE_INPUT = "soil_model"
@@ -128,6 +136,8 @@ class Spec:
     axle_box_acceleration: np.ndarray | None = None
     ensemble: tuple = ()
     source: str = "spec"
+    building: object = None
+    storey: int = 1
     _scenario: object = field(default=None, repr=False, compare=False)
 
     @property
@@ -173,7 +183,17 @@ class Spec:
             )
             if irregularities is not None:
                 arguments["irregularities"] = irregularities
+        if self.building is not None:
+            arguments["building"] = building_with(self.building, every)
+            arguments["storey"] = self.storey
         return arguments
+
+    @property
+    def judged_on(self) -> str:
+        """ "free field", or "floor of storey K of BUILDING"."""
+        if self.building is None:
+            return "free field"
+        return f"floor of storey {self.storey} of {self.building.label}"
 
 
 def _soil_with(soil, values: dict):
@@ -269,7 +289,8 @@ def _checked(data: dict, where: str, path, soil_ensemble) -> Spec:
     if not isinstance(vary, dict):
         raise _fail(where, "vary", "must be a table of input = { distribution = ..., ... }")
     ensemble = _ensemble(soil_ensemble) if soil_ensemble is not None else ()
-    inputs = _inputs(vary, where, scenario, ensemble, data)
+    building, storey = read_building(data, where, path)
+    inputs = _inputs(vary, where, scenario, ensemble, building)
     fixed = _fixed(data, where, vary, scenario)
     distances = _distances(data, where, scenario)
     options = _options(data, where, path)
@@ -278,9 +299,11 @@ def _checked(data: dict, where: str, path, soil_ensemble) -> Spec:
         distances=distances,
         fixed=fixed,
         inputs=inputs,
-        assessment=_assessment(data.get("assessment", {}), where),
+        assessment=_assessment(data.get("assessment", {}), where, path),
         ensemble=ensemble,
         source=where,
+        building=building,
+        storey=storey,
         _scenario=scenario,
         **options,
     )
@@ -371,7 +394,7 @@ def _axle_box(value: object, where: str, path) -> np.ndarray:
     return np.array([_number(where, "axle_box_acceleration", v) for v in value])
 
 
-def _assessment(table: object, where: str) -> dict:
+def _assessment(table: object, where: str, path) -> dict:
     if not isinstance(table, dict):
         raise _fail(where, "assessment", "must be a table ([assessment])")
     unknown = sorted(set(table) - set(ASSESSMENT_DEFAULTS))
@@ -379,9 +402,10 @@ def _assessment(table: object, where: str) -> dict:
         keys = ", ".join(ASSESSMENT_DEFAULTS)
         raise _fail(where, f"[assessment] {unknown[0]}", f"unknown key; it takes {keys}")
     settings = {**ASSESSMENT_DEFAULTS, **table}
-    din, fta, ns = load_criteria("din4150_2"), load_criteria("fta_2018"), load_criteria("ns8176")
     for period in ("day", "night"):
         key = f"passages_{period}"
+        if settings[key] is None:
+            continue
         value = _number(where, f"[assessment] {key}", settings[key])
         if not 0.0 <= value <= MAX_PASSAGES[period]:
             raise _fail(
@@ -390,11 +414,23 @@ def _assessment(table: object, where: str) -> dict:
                 f"must lie in [0, {MAX_PASSAGES[period]}], got {value:g}",
             )
         settings[key] = value
+    settings["timetable"] = _timetable(settings, where, path)
+    criteria = {name: load_criteria(name) for name in CRITERIA}
+    din, fta, ns = criteria["din4150_2"], criteria["fta_2018"], criteria["ns8176"]
     checks = (
         ("din_table", lambda: din.guide(settings["din_table"], "residential", "day")),
         ("area", lambda: din.guide("rail", settings["area"], "day")),
         ("fta_category", lambda: fta.criterion(settings["fta_category"], 1.0)),
         ("ns_class", lambda: ns.limit(settings["ns_class"])),
+        ("sbr_function", lambda: criteria["sbr_b"].limits(settings["sbr_function"], "new", "day")),
+        (
+            "sbr_situation",
+            lambda: criteria["sbr_b"].limits("dwelling", settings["sbr_situation"], "day"),
+        ),
+        (
+            "bs6472_building",
+            lambda: criteria["bs6472_1"].building_ranges(settings["bs6472_building"], "day"),
+        ),
     )
     for key, check in checks:
         try:
@@ -404,9 +440,32 @@ def _assessment(table: object, where: str) -> dict:
     return settings
 
 
+def _timetable(settings: dict, where: str, path) -> list | None:
+    """The spec's trains by the hour (a CSV file beside the spec, or 24 counts), as a list."""
+    value = settings["timetable"]
+    if value is None:
+        return None
+    if settings["passages_day"] is not None or settings["passages_night"] is not None:
+        raise _fail(
+            where,
+            "[assessment] timetable",
+            "give either timetable or passages_day/passages_night, not both",
+        )
+    try:
+        if isinstance(value, str):
+            return list(read_timetable(_relative(value, path)).trains)
+        if isinstance(value, list):
+            return list(Timetable(trains=tuple(value)).trains)
+    except ValueError as error:
+        raise _fail(where, "[assessment] timetable", str(error)) from None
+    raise _fail(
+        where, "[assessment] timetable", f"must be a CSV file or 24 hourly counts, got {value!r}"
+    )
+
+
 def _input_names(scenario, ensemble) -> dict[str, str]:
     """Every input the scenario allows: name -> unit."""
-    names = dict(INPUTS)
+    names = {**INPUTS, **BUILDING_INPUTS}
     if ensemble:
         return names
     soil = scenario.soil
@@ -417,13 +476,15 @@ def _input_names(scenario, ensemble) -> dict[str, str]:
     return names
 
 
-def _inputs(vary: dict, where: str, scenario, ensemble, data) -> tuple[Distribution, ...]:
+def _inputs(vary: dict, where: str, scenario, ensemble, building) -> tuple[Distribution, ...]:
     allowed = _input_names(scenario, ensemble)
     inputs = []
     for name, table in vary.items():
         key = f"[vary] {name}"
         if name not in allowed:
             raise _fail(where, key, _unknown_input(name, scenario, ensemble, allowed))
+        if name in BUILDING_INPUTS and applicable(name, building) is not None:
+            raise _fail(where, key, applicable(name, building))
         inputs.append(_distribution(name, table, where, key))
     return tuple(inputs)
 

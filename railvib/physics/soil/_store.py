@@ -50,7 +50,9 @@ CODE_VERSION = _code_version()
 #: integral's distance-independent part (the table builder keeps the predictions' only), the
 #: fitted Winkler support (every prediction on the soil needs it, whatever its speed), and is
 #: expensive to compute (the strip's quadrature matrices and per-frequency parts are only steps
-#: towards the strip tables).
+#: towards the strip tables); "footing": a building's foundation solved on the soil
+#: (:func:`railvib.physics.building._foundation.footing_table`, its key holds the building
+#: code's version too).
 TABLE_KINDS = (
     "strip_table",
     "point_load",
@@ -60,6 +62,7 @@ TABLE_KINDS = (
     "dispersion",
     "track_compliance",
     "winkler_fit",
+    "footing",
 )
 
 
