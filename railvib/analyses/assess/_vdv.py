@@ -43,7 +43,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from ...base.validate import as_real_array, check_non_negative, check_positive
 from ._filters import _check_rate
@@ -120,6 +119,8 @@ def wb_response(f: object) -> np.ndarray:
 
 def _prewarped(b: list, a: list, fs: float, f_warp: float) -> np.ndarray:
     """The bilinear transform of the analogue b/a, exact at ``f_warp``, as SOS."""
+    from scipy import signal  # deferred: the start of a process that filters nothing
+
     fs_warp = math.pi * f_warp / math.tan(math.pi * f_warp / fs)
     bz, az = signal.bilinear(b, a, fs=fs_warp)
     return signal.tf2sos(bz, az)
@@ -139,6 +140,8 @@ def wb_weighting(sampling_rate: float) -> np.ndarray:
         ``scipy.signal`` SOS: 0.4 Hz high-pass, 100 Hz low-pass, a-v transition and upward step
         (the gain K in the last section).
     """
+    from scipy import signal  # deferred: the start of a process that filters nothing
+
     fs = _check_rate(sampling_rate)
     p = WB_PARAMETERS
     high = signal.butter(2, p["f1"], "highpass", fs=fs, output="sos")
@@ -163,6 +166,8 @@ def a_w(acceleration: object, sampling_rate: float) -> np.ndarray:
     a = as_real_array("acceleration", acceleration, unit="m/s^2")
     if a.ndim == 0 or a.shape[-1] == 0:
         raise ValueError(f"acceleration must hold at least one sample, got shape {a.shape}")
+    from scipy import signal  # deferred: the start of a process that filters nothing
+
     return signal.sosfilt(wb_weighting(sampling_rate), a, axis=-1)
 
 

@@ -33,7 +33,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from ...base.memo import memoize
 from ._parts import Floor
@@ -111,6 +110,13 @@ def _simply_supported(orders: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     return (orders * np.pi) ** 2, mean, centre
 
 
+def _trapezoid(y: np.ndarray, x: np.ndarray) -> float:
+    """The trapezoidal rule over the samples y(x) (scipy.integrate.trapezoid's sum, without
+    importing scipy.integrate, whose import pulls in scipy.optimize: a fifth of a fresh
+    process's start)."""
+    return np.sum(np.diff(x) * (y[1:] + y[:-1]) / 2.0)
+
+
 def _clamped_beam(order: int, samples: int = 4001) -> tuple[float, float, float, float]:
     """β, J = ∫X'²/∫X², <X>, X(½) of the clamped–clamped beam function of ``order`` on [0, 1],
     normalised to <X²> = 1 (trapezoidal rule on ``samples`` points: 1e-7 for order ≤ 25)."""
@@ -130,12 +136,12 @@ def _clamped_beam(order: int, samples: int = 4001) -> tuple[float, float, float,
     decaying = 0.5 * (1.0 + sigma) * np.exp(-beta * x)
     shape = growing + decaying - np.cos(beta * x) + sigma * np.sin(beta * x)
     slope = beta * (growing - decaying + np.sin(beta * x) + sigma * np.cos(beta * x))
-    norm = np.sqrt(trapezoid(shape**2, x))
+    norm = np.sqrt(_trapezoid(shape**2, x))
     shape, slope = shape / norm, slope / norm
     return (
         beta,
-        float(trapezoid(slope**2, x)),
-        float(trapezoid(shape, x)),
+        float(_trapezoid(slope**2, x)),
+        float(_trapezoid(shape, x)),
         float(shape[samples // 2]),
     )
 
