@@ -112,37 +112,33 @@ def cost(rounds: int, fmu: Path | None) -> None:
 
 
 def accuracy() -> None:
+    import dataclasses
+
     import railvib
-    import railvib.physics.building._footing as footing
     import railvib.physics.building._foundation as foundation
+    from railvib.base.numerics import NUMERICS
     from railvib.io.buildings import load_building
     from railvib.physics.bands import BandGrid
-    from railvib.physics.building import building_transfer
+    from railvib.physics.building import _building_transfer
 
     soil = railvib.load_soil("site_w")
     grid = BandGrid()
-    defaults = (
-        foundation.FOOTING_FREQUENCIES,
-        foundation.CELLS_PER_WAVELENGTH,
-        foundation.MAX_CELLS,
-        footing.RADIUS_POINTS_PER_WAVELENGTH,
-    )
+    cap = foundation.MAX_CELLS
 
-    def levels(name, per_octave=8, cells=None, cap=None, radius=None):
-        foundation.FOOTING_FREQUENCIES = 0.25 * 2.0 ** (
-            np.arange(int(10.5 * per_octave) + 1) / per_octave
-        )
-        foundation.CELLS_PER_WAVELENGTH = cells or defaults[1]
-        foundation.MAX_CELLS = cap or defaults[2]
-        footing.RADIUS_POINTS_PER_WAVELENGTH = radius or defaults[3]
+    def levels(name, max_cells=cap, **settings):
+        foundation.MAX_CELLS = max_cells
         railvib.clear_caches()
-        t = building_transfer(load_building(name), soil, grid.frequencies, distance=10.0)
+        numerics = dataclasses.replace(NUMERICS, **settings)
+        t = _building_transfer(load_building(name), soil, grid.frequencies, 10.0, numerics)
         return [10 * np.log10(grid.band_means(np.abs(h) ** 2)) for h in (t.foundation, t.floor[-1])]
 
     settings = {
-        "frequencies x2": {"per_octave": 16},
-        "cells x2": {"cells": 2 * defaults[1], "cap": 3000},
-        "radius steps x2": {"radius": 2 * defaults[3]},
+        "frequencies x2": {"footing_per_octave": 2 * NUMERICS.footing_per_octave},
+        "cells x2": {
+            "footing_cells_per_wavelength": 2 * NUMERICS.footing_cells_per_wavelength,
+            "max_cells": 3000,
+        },
+        "radius steps x2": {"footing_radius_points": 2 * NUMERICS.footing_radius_points},
     }
     print("\nband levels of |H|^2, largest difference to the refined setting, dB")
     print(f"{'building':<24} {'setting':<16} {'foundation':>10} {'top floor':>10}")
@@ -156,12 +152,7 @@ def accuracy() -> None:
                 if name == "rc_frame_6storey" and label == "cells x2":
                     print("  per band (foundation):", np.round(base[0] - refined[0], 1).tolist())
     finally:
-        (
-            foundation.FOOTING_FREQUENCIES,
-            foundation.CELLS_PER_WAVELENGTH,
-            foundation.MAX_CELLS,
-            footing.RADIUS_POINTS_PER_WAVELENGTH,
-        ) = defaults
+        foundation.MAX_CELLS = cap
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -118,3 +118,23 @@ def test_the_room_level_of_a_passage(free_and_house):
     free = railvib.passage_signal(scenario="site_w", speed=SPEED, distance=10.0)
     assert free.floor_velocity is None and free.room_level_A is None
     np.testing.assert_array_equal(free.velocity, signal.velocity)
+
+
+def test_the_refinement_reaches_the_building():
+    """A case's refinement solves the footing with its settings (the footing table of those
+    settings is what the prediction cached) and the building's bands move with it."""
+    from railvib.base.numerics import numerics
+    from railvib.physics.building._foundation import footing_table
+    from railvib.physics.soil import transfer_cache
+
+    railvib.clear_caches()
+    arguments = dict(scenario="site_w", speed=SPEED, distance=10.0, building=HOUSE)
+    coarse = railvib.predict(**arguments, refinement=0.5)
+    building, soil = load_building(HOUSE), railvib.load_scenario("site_w").soil
+    misses = transfer_cache.misses
+    table = footing_table(building.plan, building.foundation, soil, numerics(0.5))
+    assert transfer_cache.misses == misses  # the prediction's own table
+    assert table.frequencies.size == 43  # 4 per octave over 10.5 octaves
+    default = railvib.predict(**arguments)
+    assert not np.allclose(coarse.floor, default.floor, rtol=1e-6, atol=0.0)
+    railvib.clear_caches()

@@ -286,12 +286,14 @@ def test_building_transfer_refuses_bad_arguments():
         foundation_stiffness(LIGHT_SOIL, [1.0], shape="hexagon", size=1.0)
 
 
-def _band_levels(building, soil):
+def _band_levels(building, soil, numerics=None):
+    from railvib.base.numerics import NUMERICS
     from railvib.physics.bands import BandGrid
+    from railvib.physics.building import _building_transfer
 
     grid = BandGrid()
     railvib.clear_caches()
-    t = building_transfer(building, soil, grid.frequencies, distance=10.0)
+    t = _building_transfer(building, soil, grid.frequencies, 10.0, numerics or NUMERICS)
     return grid, [
         10 * np.log10(grid.band_means(np.abs(h) ** 2)) for h in (t.foundation, t.floor[0])
     ]
@@ -320,19 +322,48 @@ SOFT = railvib.HalfSpace(shear_wave_velocity=180.0)
     "setting, refined, tolerance, top",
     [
         # twice the footing's frequencies per octave: the band levels of the transfers
-        ("FOOTING_FREQUENCIES", 0.25 * 2.0 ** (np.arange(169) / 16.0), 0.6, 250.0),
+        ("footing_per_octave", 16, 0.6, 250.0),
         # twice the cells per wavelength (the cap lifted): below 80 Hz (0.31 dB at 80 Hz)
-        ("CELLS_PER_WAVELENGTH", 12.0, 0.5, 80.0),
+        ("footing_cells_per_wavelength", 12.0, 0.5, 80.0),
     ],
 )
 def test_the_footing_numerics_are_converged(monkeypatch, setting, refined, tolerance, top):
+    import dataclasses
+
     import railvib.physics.building._foundation as foundation
+    from railvib.base.numerics import NUMERICS
 
     grid, base = _band_levels(SMALL, SOFT)
-    monkeypatch.setattr(foundation, setting, refined)
     monkeypatch.setattr(foundation, "MAX_CELLS", 4000)
-    _, fine = _band_levels(SMALL, SOFT)
+    _, fine = _band_levels(SMALL, SOFT, dataclasses.replace(NUMERICS, **{setting: refined}))
     keep = grid.nominal <= top
+    changed = False
     for coarse, better in zip(base, fine, strict=True):
         assert np.max(np.abs(coarse - better)[keep]) < tolerance
+        changed = changed or not np.array_equal(coarse, better)
+    assert changed  # the setting reached the footing
     railvib.clear_caches()
+
+
+def test_the_refinement_scales_the_buildings_settings():
+    """At refinement 1 the footing frequencies are 0.25 · 2^(k/8) Hz, k = 0 … 84 (to 362 Hz),
+    6 cells and 16 radius steps per shear wavelength, the signal's transfer at 96 per octave;
+    refinement r multiplies each count by r and keeps the range."""
+    from railvib.base.numerics import NUMERICS, numerics
+    from railvib.engine.building import SIGNAL_TRANSFER_PER_OCTAVE
+    from railvib.physics.building._footing import RADIUS_POINTS_PER_WAVELENGTH
+    from railvib.physics.building._foundation import CELLS_PER_WAVELENGTH, FOOTING_FREQUENCIES
+
+    k = np.arange(85)
+    np.testing.assert_array_equal(FOOTING_FREQUENCIES, 0.25 * 2.0 ** (k / 8.0))
+    assert (CELLS_PER_WAVELENGTH, RADIUS_POINTS_PER_WAVELENGTH) == (6.0, 16)
+    assert SIGNAL_TRANSFER_PER_OCTAVE == 96
+    for r in (0.25, 0.5, 2.0, 4.0):
+        refined = numerics(r)
+        f = refined.footing_frequencies
+        assert f.size == round(84 * r) + 1 and f[0] == 0.25
+        np.testing.assert_allclose(f[-1], NUMERICS.footing_frequencies[-1], rtol=1e-14)
+        np.testing.assert_allclose(np.diff(np.log2(f)), 1.0 / (8 * r), rtol=1e-12)
+        assert refined.footing_cells_per_wavelength == 6.0 * r
+        assert refined.footing_radius_points == round(16 * r)
+        assert refined.building_signal_per_octave == round(96 * r)

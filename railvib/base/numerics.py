@@ -52,6 +52,18 @@ benchmarks named); the contract below is what they give together in the band val
   for fewer (interpolated from 8 points per band: 2e-4 in the one-layer soil's bands; from
   12: 1.3e-5).
 
+- ``footing_per_octave`` (8: 0.25 Hz to 362 Hz), ``footing_cells_per_wavelength`` (6),
+  ``footing_radius_points`` (16): a building's rigid-footing problem
+  (:mod:`railvib.physics.building._foundation`) is solved at 8 frequencies per octave (cubic in
+  log f between them; against 16, the band levels of |H|² within 0.6 dB for the house), on a
+  lattice of at least 6 cells per shear wavelength of the top medium (against 12, within
+  0.5 dB below 80 Hz) with the soil's H_S tabulated at 16 radius steps per shear wavelength
+  (cubic interpolation, about 1e-3 of H_S's regular part); tests/test_building_physics.py,
+  benchmarks/bench_building.py --accuracy.
+- ``building_signal_per_octave`` (96): the building's transfer that filters a passage signal
+  is computed at 96 frequencies per octave and interpolated to the FFT's lines (a floor
+  resonance of 1 % damping spans 3 steps) (:mod:`railvib.engine.building`).
+
 The contract
 ------------
 The default bands of ``predict`` against refinement 8 on the same band grid, every part (total,
@@ -61,11 +73,14 @@ within 1e-4 relative (0.001 dB), tests/test_contract.py (``--contract``; the mea
 benchmarks/results-numerics-2026-12-24.txt and the README's performance table). The band grid's
 own error, 16 against 64 points per band: see the README.
 
-Kept fixed (not scaled): the strip's Gauss points per interval and near intervals, the
-Chebyshev and Lagrange orders of the soil's interpolants (their errors are 1e-8 and below,
-documented in :mod:`railvib.physics.soil`), the Winkler fit's 8 fixed-point iterations and
-40 frequencies (they define the fitted support), the fit's own :class:`GridQuadrature`
-(:func:`railvib.fit_soil`; about 1e-3, documented there).
+Kept fixed (not scaled): a footing's lattice cap of 700 cells per quarter (a dense solve per
+frequency whose cost grows with the cube of the cells: beyond it the resolution is reduced and
+:attr:`railvib.physics.building._foundation.FootingTable.resolution` says so), the floors'
+modal sums (modes to 1 kHz, orders to 25), the strip's Gauss points per interval and near
+intervals, the Chebyshev and Lagrange orders of the soil's interpolants (their errors are 1e-8
+and below, documented in :mod:`railvib.physics.soil`), the Winkler fit's 8 fixed-point
+iterations and 40 frequencies (they define the fitted support), the fit's own
+:class:`GridQuadrature` (:func:`railvib.fit_soil`; about 1e-3, documented there).
 """
 
 from __future__ import annotations
@@ -341,6 +356,14 @@ class Numerics:
         Sub-intervals per one-third-octave band of the frequency grid.
     track_points_per_band : int
         Sub-intervals per band on which K_T is computed and then interpolated.
+    footing_per_octave : int
+        Frequencies per octave of a building's footing problem (0.25 Hz to 362 Hz).
+    footing_cells_per_wavelength : float
+        Lattice cells of the footing problem per shear wavelength of the top medium.
+    footing_radius_points : int
+        Radius steps per shear wavelength of the footing's table of H_S.
+    building_signal_per_octave : int
+        Frequencies per octave of the building's transfer that filters a passage signal.
     """
 
     refinement: float = 1.0
@@ -356,6 +379,10 @@ class Numerics:
     log_filter_ratio: float = 1.01
     points_per_band: int = 16
     track_points_per_band: int = 16
+    footing_per_octave: int = 8
+    footing_cells_per_wavelength: float = 6.0
+    footing_radius_points: int = 16
+    building_signal_per_octave: int = 96
 
     def refined(self, factor: float) -> Numerics:
         """Every setting refined by ``factor`` (> 0): steps divided, counts multiplied."""
@@ -374,7 +401,18 @@ class Numerics:
             log_filter_ratio=1.0 + (self.log_filter_ratio - 1.0) / factor,
             points_per_band=_count(self.points_per_band, factor),
             track_points_per_band=_count(self.track_points_per_band, factor),
+            footing_per_octave=_count(self.footing_per_octave, factor),
+            footing_cells_per_wavelength=self.footing_cells_per_wavelength * factor,
+            footing_radius_points=_count(self.footing_radius_points, factor),
+            building_signal_per_octave=_count(self.building_signal_per_octave, factor),
         )
+
+    @property
+    def footing_frequencies(self) -> np.ndarray:
+        """The frequencies of a building's footing problem, Hz: ``footing_per_octave`` per
+        octave from 0.25 Hz over 10.5 octaves (to 362 Hz; the top band ends at 282 Hz)."""
+        per_octave = self.footing_per_octave
+        return 0.25 * 2.0 ** (np.arange(int(round(10.5 * per_octave)) + 1) / per_octave)
 
 
 #: The settings at refinement 1: railvib's defaults.

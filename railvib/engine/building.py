@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.numerics import NUMERICS
 from ..base.validate import ArgumentError, check_int
 from ..io.buildings import load_building
 from ..physics.building import Building, a_weighted_total, room_level
@@ -46,8 +47,9 @@ __all__ = [
 ]
 
 #: Frequencies per octave of the transfer a passage signal is filtered with (interpolated to
-#: the signal's FFT lines; floor resonances of ζ ≥ 1 % are 2ζ = 2 % wide, 1/3 of this step).
-SIGNAL_TRANSFER_PER_OCTAVE = 96
+#: the signal's FFT lines; floor resonances of ζ ≥ 1 % are 2ζ = 2 % wide, 3 of these steps):
+#: ``building_signal_per_octave`` of the case's numerics, this at refinement 1.
+SIGNAL_TRANSFER_PER_OCTAVE = NUMERICS.building_signal_per_octave
 
 
 def resolve_building(building: object, storey: object) -> tuple[Building | None, int]:
@@ -73,7 +75,7 @@ def building_weights(case, x: np.ndarray, f: np.ndarray) -> np.ndarray:
     square ratio, at distances ``x`` (m) and frequencies ``f`` (Hz)."""
     weights = np.empty((3, x.size, f.size))
     for i, distance in enumerate(x):
-        transfer = building_kernel(case.building, case.soil, f, float(distance))
+        transfer = building_kernel(case.building, case.soil, f, float(distance), case.numerics)
         weights[0, i] = np.abs(transfer.foundation) ** 2
         weights[1, i] = np.abs(transfer.floor[case.storey - 1]) ** 2
         weights[2, i] = transfer.floor_mean_square[case.storey - 1]
@@ -119,8 +121,9 @@ def _signal_transfer(case, fs: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
     """The floor's transfer and the room's pressure gain on a log grid up to fs/2 (Hz)."""
     top = 0.5 * fs
     octaves = np.log2(top / 0.25)
-    f = 0.25 * 2.0 ** np.linspace(0.0, octaves, int(np.ceil(octaves * SIGNAL_TRANSFER_PER_OCTAVE)))
-    transfer = building_kernel(case.building, case.soil, f, case.distance[0])
+    per_octave = case.numerics.building_signal_per_octave
+    f = 0.25 * 2.0 ** np.linspace(0.0, octaves, int(np.ceil(octaves * per_octave)))
+    transfer = building_kernel(case.building, case.soil, f, case.distance[0], case.numerics)
     storey = case.storey - 1
     floor = case.building.floors[storey]
     height = case.building.walls.storey_height

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...base.memo import memoize
+from ...base.numerics import NUMERICS, Numerics
 from ...base.validate import ArgumentError, as_frequencies, check_choice, check_positive
 from ._floors import FloorModes, floor_modes
 from ._footing import Lattice, lattice_solution, regular_table, ring_stiffness, surface_medium
@@ -140,12 +141,17 @@ def building_transfer(
 
 
 def _building_transfer(
-    building: Building, soil: object, f: np.ndarray, distance: float
+    building: Building,
+    soil: object,
+    f: np.ndarray,
+    distance: float,
+    numerics: Numerics = NUMERICS,
 ) -> BuildingTransfer:
-    """:func:`building_transfer` of checked arguments (the engine's kernel): the response to a
-    unit input motion (cached per building, soil and frequencies) times the input motion at
-    ``distance``, the only part that depends on it."""
-    response = unit_response(building, soil, np.asarray(f, dtype=float))
+    """:func:`building_transfer` of checked arguments (the engine's kernel) with the footing
+    settings of ``numerics`` (the case's): the response to a unit input motion (cached per
+    building, soil, frequencies and settings) times the input motion at ``distance``, the only
+    part that depends on it."""
+    response = unit_response(building, soil, np.asarray(f, dtype=float), numerics)
     motion = kinematic_factor(
         response.weights, response.column_width, response.wavenumber, distance
     )
@@ -178,11 +184,14 @@ class UnitResponse:
 
 
 @memoize
-def unit_response(building: Building, soil: object, f: np.ndarray) -> UnitResponse:
+def unit_response(
+    building: Building, soil: object, f: np.ndarray, numerics: Numerics = NUMERICS
+) -> UnitResponse:
     """:class:`UnitResponse` of ``building`` on ``soil`` (the chain is linear in the input
-    motion, so every distance scales it by its own u_kin)."""
+    motion, so every distance scales it by its own u_kin), its footing solved with the
+    settings of ``numerics``."""
     omega = 2.0 * np.pi * f
-    table = footing_table(building.plan, building.foundation, soil)
+    table = footing_table(building.plan, building.foundation, soil, numerics)
     stiffness, weights, slowness = table.interpolate(f)
     wavenumber = omega * slowness * (1.0 - 1.0j * surface_medium(soil).damping)
     foundation = building.foundation

@@ -37,6 +37,7 @@ import numpy as np
 from scipy import linalg, special
 
 from ...base.memo import memoize
+from ...base.numerics import NUMERICS
 
 __all__ = [
     "RADIUS_POINTS_PER_WAVELENGTH",
@@ -49,8 +50,9 @@ __all__ = [
 ]
 
 #: Radius steps of the regular part's table per shear wavelength of the top medium (cubic
-#: interpolation: error about (2π/16)⁴/24 ≈ 1e-3 of the local value of R).
-RADIUS_POINTS_PER_WAVELENGTH = 16
+#: interpolation: error about (2π/16)⁴/24 ≈ 1e-3 of the local value of R); at refinement 1
+#: (``railvib.base.numerics.Numerics.footing_radius_points``).
+RADIUS_POINTS_PER_WAVELENGTH = NUMERICS.footing_radius_points
 #: Mean distance of the points of a unit square from its centre, (√2 + asinh 1)/6.
 _MEAN_SQUARE_DISTANCE = (np.sqrt(2.0) + np.arcsinh(1.0)) / 6.0
 
@@ -93,16 +95,26 @@ class RegularTable:
 
 
 @memoize
-def regular_table(soil: object, f: np.ndarray, r_max: float) -> RegularTable:
+def regular_table(
+    soil: object,
+    f: np.ndarray,
+    r_max: float,
+    *,
+    points: int = RADIUS_POINTS_PER_WAVELENGTH,
+    quadrature: object = None,
+) -> RegularTable:
     """The regular part of H_S at frequencies ``f`` (Hz) for radii up to ``r_max`` (m): one
-    point-load table on a uniform grid of at least RADIUS_POINTS_PER_WAVELENGTH steps per
-    shear wavelength of the top medium at the highest frequency, and at least 64 steps."""
+    point-load table on a uniform grid of at least ``points`` steps per shear wavelength of
+    the top medium at the highest frequency, and at least 64 steps, with the soil's
+    ``quadrature`` (None: its default)."""
     top = surface_medium(soil)
     wavelength = top.shear_wave_velocity / float(np.max(f))
-    n = int(np.ceil(r_max / min(wavelength / RADIUS_POINTS_PER_WAVELENGTH, r_max / 64.0)))
+    n = int(np.ceil(r_max / min(wavelength / points, r_max / 64.0)))
     step = r_max / n
     r = step * np.arange(1, n + 4)  # three beyond r_max for the interpolation stencil
-    transfer = soil.point_load_transfer(r[:, None], np.asarray(f, dtype=float)[None, :])
+    transfer = soil.point_load_transfer(
+        r[:, None], np.asarray(f, dtype=float)[None, :], quadrature=quadrature
+    )
     regular = transfer - static_coefficient(soil) / (2.0 * np.pi * r[:, None])
     first = 4.0 * regular[0] - 6.0 * regular[1] + 4.0 * regular[2] - regular[3]
     values = np.concatenate([first[None, :], regular])

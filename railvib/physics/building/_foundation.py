@@ -5,7 +5,8 @@ building's response is its vertical motion). Its footprint (strip footings under
 line, or a raft) is a lattice of square cells of a doubly symmetric plan
 (:class:`._footing.Lattice`); at each frequency of :data:`FOOTING_FREQUENCIES` the rigid-footing
 problem is solved (:func:`._footing.lattice_solution`) on the coarsest lattice that has at least
-:data:`CELLS_PER_WAVELENGTH` cells per shear wavelength of the top medium, within
+:data:`CELLS_PER_WAVELENGTH` cells per shear wavelength of the top medium (both at refinement 1:
+the case's :class:`railvib.base.numerics.Numerics` scales them), within
 :data:`MAX_CELLS` cells per quarter (beyond that the finest lattice within it is used and the
 resolution is reduced, :attr:`FootingTable.resolution`). The lattices are nested (each level
 halves the cells of the one before), so the footprint is the same at every frequency: the plan
@@ -32,9 +33,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ...base.memo import memoize
+from ...base.numerics import NUMERICS, Numerics
 from ..soil import transfer_cache
 from ..soil._cache import cache_key
 from ._footing import (
@@ -61,9 +62,11 @@ __all__ = [
 #: pressure under strip footings some metres apart changes with the waves between them, on a
 #: frequency scale of c/d: against 16 per octave the band levels of |H|² differ by at most
 #: 0.6 dB (foundation) and 0.5 dB (floor) for the house (4 per octave: 0.8 and 1.4 dB).
-FOOTING_FREQUENCIES = 0.25 * 2.0 ** (np.arange(85) / 8.0)
-#: Lattice cells per shear wavelength of the top medium.
-CELLS_PER_WAVELENGTH = 6.0
+#: (``Numerics.footing_frequencies`` at refinement 1.)
+FOOTING_FREQUENCIES = NUMERICS.footing_frequencies
+#: Lattice cells per shear wavelength of the top medium (``Numerics.footing_cells_per_wavelength``
+#: at refinement 1).
+CELLS_PER_WAVELENGTH = NUMERICS.footing_cells_per_wavelength
 #: Largest number of quarter cells of a lattice (a dense complex system of that size per
 #: frequency: 700 cells take about 0.1 s).
 MAX_CELLS = 700
@@ -130,13 +133,11 @@ def foundation_lattice(plan: Plan, foundation: Foundation) -> _Footprint:
     return _raft_footprint(plan, foundation.footing_width)
 
 
-def _levels(footprint: _Footprint, soil: object, f: np.ndarray) -> np.ndarray:
-    """The lattice level per frequency: the coarsest with CELLS_PER_WAVELENGTH cells per shear
-    wavelength, at most the finest within MAX_CELLS."""
+def _levels(footprint: _Footprint, soil: object, f: np.ndarray, cells: float) -> np.ndarray:
+    """The lattice level per frequency: the coarsest with ``cells`` cells per shear wavelength,
+    at most the finest within MAX_CELLS."""
     wavelength = surface_medium(soil).shear_wave_velocity / f
-    needed = np.ceil(
-        np.log2(np.maximum(CELLS_PER_WAVELENGTH * footprint.lattice.h / wavelength, 1.0))
-    )
+    needed = np.ceil(np.log2(np.maximum(cells * footprint.lattice.h / wavelength, 1.0)))
     finest = 0
     while footprint.lattice.cells * 4 ** (finest + 1) <= MAX_CELLS:
         finest += 1
@@ -145,7 +146,8 @@ def _levels(footprint: _Footprint, soil: object, f: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class FootingTable:
-    """The foundation on the soil at :data:`FOOTING_FREQUENCIES`.
+    """The foundation on the soil at the footing frequencies (:data:`FOOTING_FREQUENCIES` at
+    refinement 1).
 
     Attributes
     ----------
@@ -177,6 +179,9 @@ class FootingTable:
     def interpolate(self, f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """K (n_f,), weights (n_f, n_columns) and slowness (n_f,) at ``f`` (Hz), cubic in
         log f, held beyond the table's ends."""
+        # deferred: scipy.interpolate (with scipy.optimize) only where a building is predicted
+        from scipy.interpolate import CubicSpline
+
         x = np.log(np.clip(f, self.frequencies[0], self.frequencies[-1]))
         grid = np.log(self.frequencies)
         stiffness = CubicSpline(grid, self.stiffness)(x)
@@ -210,14 +215,29 @@ def _code_version() -> str:
 CODE_VERSION = _code_version()
 
 
-def footing_table(plan: Plan, foundation: Foundation, soil: object) -> FootingTable:
-    """The foundation of ``plan`` solved on ``soil``, from railvib's one cache under a content
-    key (kind ``footing``: saved with a scenario's soil tables, ``build_fmu.py``)."""
-    key = cache_key("footing", soil, plan, foundation, CODE_VERSION, FOOTING_FREQUENCIES)
+def footing_table(
+    plan: Plan, foundation: Foundation, soil: object, numerics: Numerics = NUMERICS
+) -> FootingTable:
+    """The foundation of ``plan`` solved on ``soil`` with the footing settings of ``numerics``
+    (:mod:`railvib.base.numerics`), from railvib's one cache under a content key (kind
+    ``footing``: saved with a scenario's soil tables, ``build_fmu.py``)."""
+    settings = _settings(numerics)
+    key = cache_key("footing", soil, plan, foundation, CODE_VERSION, *settings)
     packed = transfer_cache.get_or_compute(
-        key, lambda: _pack(_footing_table(plan, foundation, soil)), copy=False
+        key, lambda: _pack(_footing_table(plan, foundation, soil, numerics)), copy=False
     )
     return _unpack(packed)
+
+
+def _settings(numerics: Numerics) -> tuple:
+    """What of ``numerics`` a footing table depends on: its frequencies, cells and radius steps
+    per wavelength and the soil's quadrature."""
+    return (
+        numerics.footing_frequencies,
+        numerics.footing_cells_per_wavelength,
+        numerics.footing_radius_points,
+        numerics.soil,
+    )
 
 
 def _pack(table: FootingTable) -> np.ndarray:
@@ -241,12 +261,16 @@ def _unpack(packed: np.ndarray) -> FootingTable:
     )
 
 
-def _footing_table(plan: Plan, foundation: Foundation, soil: object) -> FootingTable:
+def _footing_table(
+    plan: Plan, foundation: Foundation, soil: object, numerics: Numerics
+) -> FootingTable:
     footprint = foundation_lattice(plan, foundation)
-    f = FOOTING_FREQUENCIES
+    f = numerics.footing_frequencies
     reach = 2.0 * np.hypot(footprint.half_depth, footprint.half_length)
-    table = regular_table(soil, f, reach)
-    levels = _levels(footprint, soil, f)
+    table = regular_table(
+        soil, f, reach, points=numerics.footing_radius_points, quadrature=numerics.soil
+    )
+    levels = _levels(footprint, soil, f, numerics.footing_cells_per_wavelength)
     finest = int(levels.max())
     stiffness = np.empty(f.size, dtype=complex)
     columns = 2 * round(footprint.half_depth / footprint.lattice.h) * 2**finest
