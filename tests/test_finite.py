@@ -82,6 +82,45 @@ def test_a_nan_inside_a_passage_signal_raises_naming_the_bands():
     assert "band centre 158.489, 199.526 Hz" in caught.value.where
 
 
+def test_a_nan_in_the_buildings_results_raises_naming_them(monkeypatch):
+    """The building's bands and signals are checked like the free field's: a NaN in the
+    building's transfer (which the free field never sees) names the building's quantity."""
+    from railvib.engine import building as engine_building
+    from railvib.engine import predict as engine_predict
+    from railvib.engine import signal as engine_signal
+
+    railvib.clear_caches()
+    weights = engine_building.building_weights
+
+    def failing_weights(case, x, f):
+        values = weights(case, x, f).copy()
+        values[1, :, f > 150.0] = np.nan  # the floor's |H|² above 150 Hz
+        return values
+
+    monkeypatch.setattr(engine_predict, "building_weights", failing_weights)
+    arguments = dict(scenario="site_w", speed=30.0, building="house_masonry_2storey")
+    with pytest.raises(NonFiniteResult) as caught:
+        railvib.predict(**arguments, distance=[10.0, 20.0])
+    assert caught.value.quantity == "Prediction.floor"
+    assert "band centre 158.489" in caught.value.where and "distance 10, 20 m" in caught.value.where
+    assert "building 'house" in caught.value.case
+
+    signals = engine_building.building_signals
+
+    def failing_signals(case, velocity, fs, n_pad):
+        through = signals(case, velocity, fs, n_pad)
+        level = through.room_level_a.copy()
+        level[-3:] = np.nan
+        return dataclasses.replace(through, room_level_a=level)
+
+    monkeypatch.setattr(engine_signal, "building_signals", failing_signals)
+    with pytest.raises(NonFiniteResult) as caught:
+        railvib.passage_signal(**arguments, distance=10.0)
+    assert caught.value.quantity == "PassageSignal.room_level_A"
+    assert "time" in caught.value.where
+    railvib.clear_caches()
+
+
 # --------------------------------------------------------------------------- the property
 def _medium(rng, layer: bool, lowest_damping: float):
     values = dict(

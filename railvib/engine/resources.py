@@ -34,8 +34,8 @@ import math
 
 import numpy as np
 
+from ..base.numerics import NUMERICS
 from ..base.validate import ArgumentError
-from ..physics.soil import _soils
 from ..physics.soil._hankel import relative_step, snapped_radius, wavenumber_map
 from ..physics.soil._strip import strip_nodes, table_nodes
 
@@ -85,11 +85,10 @@ _COMPLEX, _FLOAT = 16, 8
 
 
 def _quadrature(case):
-    """The soil quadrature of ``case`` (the soil module's default: issue 30's ``refinement``
-    option will scale it)."""
-    refinement = getattr(case, "refinement", None)
-    quadrature = _soils.DEFAULT_QUADRATURE
-    return quadrature if refinement in (None, 1.0) else quadrature.refined(refinement)
+    """The soil quadrature of ``case``: its numerics' (:mod:`railvib.base.numerics`, scaled by
+    its ``refinement``)."""
+    numerics = getattr(case, "numerics", None)
+    return NUMERICS.soil if numerics is None else numerics.soil
 
 
 def _radii(x: np.ndarray, points) -> int:
