@@ -87,7 +87,6 @@ def test_a_nan_in_the_buildings_results_raises_naming_them(monkeypatch):
     building's transfer (which the free field never sees) names the building's quantity."""
     from railvib.engine import building as engine_building
     from railvib.engine import predict as engine_predict
-    from railvib.engine import signal as engine_signal
 
     railvib.clear_caches()
     weights = engine_building.building_weights
@@ -113,7 +112,7 @@ def test_a_nan_in_the_buildings_results_raises_naming_them(monkeypatch):
         level[-3:] = np.nan
         return dataclasses.replace(through, room_level_a=level)
 
-    monkeypatch.setattr(engine_signal, "building_signals", failing_signals)
+    monkeypatch.setattr(engine_building, "building_signals", failing_signals)
     with pytest.raises(NonFiniteResult) as caught:
         railvib.passage_signal(**arguments, distance=10.0)
     assert caught.value.quantity == "PassageSignal.room_level_A"

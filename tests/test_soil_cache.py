@@ -186,7 +186,7 @@ def test_another_distance_takes_the_saved_integrands(tmp_path, monkeypatch):
     """The point-load integral's distance-independent part is saved with the tables: another
     receiver distance on the same grid (r_max up to 64 m) needs only the Bessel products, and
     gives what computing everything would."""
-    import railvib.physics.soil._soils as soils
+    import railvib.physics.soil._hankel as hankel
     from railvib.physics.soil._store import load_tables, save_tables
 
     soil = LayeredSoil(
@@ -204,7 +204,7 @@ def test_another_distance_takes_the_saved_integrands(tmp_path, monkeypatch):
     def refuse(*arguments):
         raise AssertionError("the integrands were computed again")
 
-    monkeypatch.setattr(soils, "remainder_integrands", refuse)
+    monkeypatch.setattr(hankel, "remainder_integrands", refuse)
     np.testing.assert_array_equal(soil.point_load_transfer(np.array([[12.0], [40.0]]), f), expected)
 
 

@@ -41,6 +41,7 @@ __all__ = [
     "BuildingBands",
     "BuildingSignals",
     "building_bands",
+    "building_records",
     "building_signals",
     "building_weights",
     "resolve_building",
@@ -156,3 +157,15 @@ def building_signals(case, velocity: np.ndarray, fs: float, n_pad: int) -> Build
         room_pressure_a=pressure_a,
         room_level_a=time_weighted_level(pressure_a, fs, "fast"),
     )
+
+
+def building_records(case, velocity: np.ndarray, fs: float, n_pad: int) -> dict:
+    """:func:`building_signals` under the names of :class:`railvib.engine.signal.PassageSignal`'s
+    fields, each as long as ``velocity``."""
+    through = building_signals(case, velocity, fs, n_pad)
+    return {
+        "floor_velocity": through.floor_velocity,
+        "floor_acceleration": through.floor_acceleration,
+        "room_pressure_A": through.room_pressure_a,
+        "room_level_A": through.room_level_a,
+    }

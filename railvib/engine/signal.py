@@ -108,7 +108,7 @@ from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints
 from ..physics.track import Track
 from ..physics.vehicle import Vehicle
-from .building import building_signals
+from .building import building_records
 from .case import (
     MAX_SAMPLING_RATE,  # noqa: F401 - the bound of sampling_rate, named here as before
     ArgumentError,
@@ -488,42 +488,23 @@ def _passage(signal: SignalCase) -> PassageSignal:
     omega = 2.0 * np.pi * np.fft.rfftfreq(n_diff, 1.0 / w.fs)
     acceleration = np.fft.irfft(1j * omega * spectrum, n=n_diff)[: w.n_window]
 
-    def padded(values: np.ndarray) -> np.ndarray:
-        out = np.zeros(w.n_out)
+    def padded(values: np.ndarray, silence: float) -> np.ndarray:
+        out = np.full(w.n_out, silence)
         out[: w.n_window] = values
         out.setflags(write=False)
         return out
 
     time = w.start + np.arange(w.n_out) / w.fs
     time.setflags(write=False)
-    parts = {
-        "velocity": velocity,
-        "acceleration": acceleration,
-        "static": static,
-        "dynamic": dynamic_part,
-    }
-    inside = {}
-    if case.building is not None:
-        through = building_signals(case, velocity, w.fs, int(np.ceil(BUILDING_RINGING * w.fs)))
-        parts.update(
-            floor_velocity=through.floor_velocity,
-            floor_acceleration=through.floor_acceleration,
-            room_pressure_A=through.room_pressure_a,
-            room_level_A=through.room_level_a,
-        )
-        inside = {
-            "floor_velocity": padded(through.floor_velocity),
-            "floor_acceleration": padded(through.floor_acceleration),
-            "room_pressure_A": padded(through.room_pressure_a),
-            "room_level_A": _level_padded(through.room_level_a, w.n_out),
-        }
+    parts = {"velocity": velocity, "acceleration": acceleration, "static": static}
+    parts["dynamic"] = dynamic_part
+    if case.building is not None:  # the floor's and the room's records
+        parts.update(building_records(case, velocity, w.fs, int(np.ceil(BUILDING_RINGING * w.fs))))
     _check_signal(case, w, time, **parts)
+    silence = {"room_level_A": LEVEL_FLOOR}  # a level's silence is not 0 dB
+    records = {name: padded(values, silence.get(name, 0.0)) for name, values in parts.items()}
     return PassageSignal(
         time=time,
-        velocity=padded(velocity),
-        acceleration=padded(acceleration),
-        static=padded(static),
-        dynamic=padded(dynamic_part),
         start=w.start,
         end=w.end,
         first_axle=0.0,
@@ -532,16 +513,8 @@ def _passage(signal: SignalCase) -> PassageSignal:
         distance=case.distance[0],
         speed=case.speed,
         settings=_settings(case, w, f_source, n_fft, gains),
-        **inside,
+        **records,
     )
-
-
-def _level_padded(level: np.ndarray, n_out: int) -> np.ndarray:
-    """A level record extended to ``n_out`` samples with silence (LEVEL_FLOOR), read-only."""
-    out = np.full(n_out, LEVEL_FLOOR)
-    out[: level.size] = level
-    out.setflags(write=False)
-    return out
 
 
 def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) -> dict:

@@ -202,23 +202,30 @@ def passage_assessment(
         "guide_values": {p: vars(din.guide(din_table, area, p)) for p in ("day", "night")},
         "judged_on": _judged_on(signal_arguments) if inside else FREE_FIELD,
     }
-    assessment = PassageAssessment(
-        seeds=np.array(seed_list),
-        kb_fmax=per_seed["kb"],
-        vdb_max=per_seed["vdb"],
-        v_w_max=per_seed["vw"],
-        vdv=per_seed["vdv"],
-        kb_fti=per_seed["cycles"],
-        statistics=statistics,
-        verdicts=verdicts,
-        median_seed=seed_list[median_index],
-        time=np.asarray(first.time),
-        kb_f_median=kb[median_index],
-        settings=settings,
-        judged_on=settings["judged_on"],
+    return _checked(
+        PassageAssessment(
+            seeds=np.array(seed_list),
+            kb_fmax=per_seed["kb"],
+            vdb_max=per_seed["vdb"],
+            v_w_max=per_seed["vw"],
+            vdv=per_seed["vdv"],
+            kb_fti=per_seed["cycles"],
+            statistics=statistics,
+            verdicts=verdicts,
+            median_seed=seed_list[median_index],
+            time=np.asarray(first.time),
+            kb_f_median=kb[median_index],
+            settings=settings,
+            judged_on=settings["judged_on"],
+        ),
+        seed_list,
     )
-    # no NaN or inf to a user (the signals were checked when made)
-    what = f"the assessment of seeds {seed_list} of the passage {settings['signal']}"
+
+
+def _checked(assessment: PassageAssessment, seeds: list) -> PassageAssessment:
+    """``assessment``, unless a number in it is NaN or inf (the signals were checked when
+    made): then :class:`railvib.NonFiniteResult` naming the field, the seeds and the passage."""
+    what = f"the assessment of seeds {seeds} of the passage {assessment.settings['signal']}"
     check_fields("PassageAssessment", replace(assessment, settings=None), case=what)
     return assessment
 

@@ -38,6 +38,7 @@ import numpy as np
 from scipy import special
 
 from ...base.numerics import Quadrature
+from ._cache import cache_key, transfer_cache
 from ._spectral import Smoothing, SpectralModel, frequency_chunks, tabulate_remainder, taper
 
 
@@ -156,6 +157,25 @@ def unpack_integrands(model: SpectralModel, settings: Quadrature, xi, flat) -> t
         chunks.append((index, flat[start:stop].reshape(live, index.size)))
         start = stop
     return xi, tuple(chunks)
+
+
+def cached_integrands(
+    soil: object, model: SpectralModel, settings: Quadrature, radius: float, f: np.ndarray
+) -> tuple:
+    """:func:`remainder_integrands` of the soil at ``f`` for ``radius``, cached as two
+    arrays under string keys (the nodes, and the chunks' values in one flat array), so that a
+    scenario's tables can hold those of its prediction: another receiver distance (up to about
+    40 m, the same grid) then needs the Bessel products only."""
+    nodes_key = cache_key("point_nodes", soil, settings, radius, f)
+    values_key = cache_key("point_integrands", soil, settings, radius, f)
+    nodes, values = transfer_cache.get(nodes_key), transfer_cache.get(values_key)
+    if nodes is not None and values is not None:
+        return unpack_integrands(model, settings, nodes, values)
+    integrands = remainder_integrands(model, settings, radius)
+    nodes, values = pack_integrands(integrands)
+    transfer_cache.put(values_key, values)
+    transfer_cache.put(nodes_key, nodes)
+    return integrands
 
 
 def point_load_table(

@@ -20,24 +20,12 @@ from ...base.validate import (
 from ._cache import cache_key, transfer_cache
 from ._dispersion import fundamental_wavenumber
 from ._halfspace import halfspace_compliance, rayleigh_pole
-from ._hankel import (
-    pack_integrands,
-    point_load_table,
-    remainder_integrands,
-    snapped_radius,
-    unpack_integrands,
-)
+from ._hankel import cached_integrands, point_load_table, snapped_radius
 from ._layered import layered_compliance
 from ._materials import _MaterialProperties, _validate_medium
 from ._media import Medium, gamma_from_poisson, rayleigh_velocity_ratio
 from ._spectral import SpectralModel, slice_medium
-from ._strip import (
-    interpolate_table,
-    sharp_pole_strip,
-    stencil_rows,
-    strip_table,
-    table_nodes,
-)
+from ._strip import interpolate_table, sharp_pole_strip, stencil_rows, strip_table, table_nodes
 
 _MIN_QUADRATURE_DAMPING = 1e-3
 _FLAT_CHUNK = 200_000
@@ -65,23 +53,6 @@ def _settings(quadrature: Quadrature | None) -> Quadrature:
     if not isinstance(quadrature, Quadrature):
         raise ValueError(f"quadrature must be a Quadrature, got {type(quadrature).__name__}")
     return quadrature
-
-
-def _integrands(soil, model: SpectralModel, settings: Quadrature, radius: float, f: np.ndarray):
-    """:func:`._hankel.remainder_integrands` of the soil at ``f`` for ``radius``, cached as two
-    arrays under string keys (the nodes, and the chunks' values in one flat array), so that a
-    scenario's tables can hold those of its prediction: another receiver distance (up to about
-    40 m, the same grid) then needs the Bessel products only."""
-    nodes_key = cache_key("point_nodes", soil, settings, radius, f)
-    values_key = cache_key("point_integrands", soil, settings, radius, f)
-    nodes, values = transfer_cache.get(nodes_key), transfer_cache.get(values_key)
-    if nodes is not None and values is not None:
-        return unpack_integrands(model, settings, nodes, values)
-    integrands = remainder_integrands(model, settings, radius)
-    nodes, values = pack_integrands(integrands)
-    transfer_cache.put(values_key, values)
-    transfer_cache.put(nodes_key, nodes)
-    return integrands
 
 
 # --------------------------------------------------------------------------- shared methods
@@ -189,7 +160,7 @@ class _SoilMethods:
         def compute() -> np.ndarray:
             model = self._spectral_model(2.0 * np.pi * f)
             radius = snapped_radius(float(np.max(r)))
-            integrands = _integrands(self, model, settings, radius, f)
+            integrands = cached_integrands(self, model, settings, radius, f)
             return point_load_table(model, r, settings, integrands)
 
         key = cache_key("point_load", self, settings, r, f)
@@ -425,9 +396,8 @@ class _SoilMethods:
         f_range: tuple[float, float] = (2.0, 80.0),
         quadrature: Quadrature | None = None,
     ) -> tuple[float, float]:
-        """:meth:`winkler_fit` of arguments known to be in range (the engine's kernel), cached
-        under a string key (kind ``winkler_fit``): the scenario tables hold the fit of their
-        soil, which every prediction on it needs whatever its speed and distances."""
+        """:meth:`winkler_fit` of checked arguments (the engine's kernel), cached under a string
+        key: the scenario tables hold it (every prediction on the soil needs it)."""
         low, high = f_range
         settings = _settings(quadrature)
 
