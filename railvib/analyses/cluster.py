@@ -22,7 +22,6 @@ errors of its ``distributed`` loggers to the scheduler's event log), that worker
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import functools
 import logging
@@ -410,6 +409,8 @@ def _last_words_plugin():
                 self.failed = True
 
         def send(self, message: dict) -> None:
+            import asyncio  # deferred: a process that starts no cluster needs no event loop
+
             from distributed.core import rpc
 
             async def send() -> None:

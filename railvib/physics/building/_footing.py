@@ -34,7 +34,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg, special
+from scipy import special
 
 from ...base.memo import memoize
 from ...base.numerics import NUMERICS
@@ -229,6 +229,8 @@ def lattice_solution(
     stiffness = np.empty(len(columns), dtype=complex)
     pressure = np.empty((len(columns), lattice.cells), dtype=complex)
     ones = np.ones(lattice.cells)
+    from scipy import linalg  # deferred: a process that solves no footing does not import it
+
     for k, column in enumerate(columns):
         kernel = a0 / (2.0 * np.pi) * h * singular + h * h * table.at(column, radius)
         compliance = kernel[inverse].sum(axis=0)  # m/Pa: displacement per cell pressure
