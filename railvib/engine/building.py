@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.memo import memoize
 from ..base.validate import ArgumentError, check_int
 from ..io.buildings import load_building
 from ..physics.building import Building, a_weighted_total, room_level
@@ -70,13 +71,20 @@ def resolve_building(building: object, storey: object) -> tuple[Building | None,
 
 def building_weights(case, x: np.ndarray, f: np.ndarray) -> np.ndarray:
     """(3, n_x, n_f): |H_foundation|², |H_floor|² of the case's storey and the floor's mean
-    square ratio, at distances ``x`` (m) and frequencies ``f`` (Hz)."""
+    square ratio, at distances ``x`` (m) and frequencies ``f`` (Hz); read-only, cached (they
+    do not depend on the train: another speed or scatter reuses them)."""
+    return _weights(case.building, case.soil, case.storey, np.asarray(x, float), f)
+
+
+@memoize
+def _weights(building: Building, soil, storey: int, x: np.ndarray, f: np.ndarray) -> np.ndarray:
     weights = np.empty((3, x.size, f.size))
     for i, distance in enumerate(x):
-        transfer = building_kernel(case.building, case.soil, f, float(distance))
+        transfer = building_kernel(building, soil, f, float(distance))
         weights[0, i] = np.abs(transfer.foundation) ** 2
-        weights[1, i] = np.abs(transfer.floor[case.storey - 1]) ** 2
-        weights[2, i] = transfer.floor_mean_square[case.storey - 1]
+        weights[1, i] = np.abs(transfer.floor[storey - 1]) ** 2
+        weights[2, i] = transfer.floor_mean_square[storey - 1]
+    weights.setflags(write=False)
     return weights
 
 
