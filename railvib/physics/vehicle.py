@@ -127,7 +127,7 @@ class Vehicle:
         return (-self.wheelset_mass * omega**2).astype(complex)
 
     def axle_sequence(self, f: object, speed: float) -> np.ndarray:
-        """Exact axle-sequence spectrum X(f) = |Σ_k exp(−iω T_k)| (formula 22), dimensionless.
+        """Exact axle-sequence spectrum ``X(f) = |Σ_k exp(−iω T_k)|`` (formula 22), dimensionless.
 
         Parameters
         ----------
@@ -149,11 +149,11 @@ class Vehicle:
         return 2.0 * np.abs(np.cos(np.pi * f * self.bogie_axle_distance / speed))
 
     def sequence_cell_weights(self, f: object, speed: float) -> tuple[np.ndarray, np.ndarray]:
-        """Exact integrals of |X(f)|² against the linear hat functions of a frequency grid.
+        """Exact integrals of ``|X(f)|²`` against the linear hat functions of a frequency grid.
 
-        For a function S sampled at ``f`` and interpolated linearly, the integral of S |X|² over
-        the cell [f_i, f_{i+1}] is ``left[i] S_i + right[i] S_{i+1}``. |X|² = N + 2 Σ_{k<l}
-        cos(2πf ΔT_kl) is integrated in closed form, so the narrow lines of the train spectrum
+        For a function S sampled at ``f`` and interpolated linearly, the integral of ``S |X|²`` over
+        the cell [f_i, f_{i+1}] is ``left[i] S_i + right[i] S_{i+1}``. ``|X|² = N + 2 Σ_{k<l}
+        cos(2πf ΔT_kl)`` is integrated in closed form, so the narrow lines of the train spectrum
         (about v_T / train length wide) need no fine sampling (the reading notes' grid trap).
 
         Parameters
