@@ -284,7 +284,12 @@ _PARAMETER_LINE = re.compile(r"^(?P<names>[A-Za-z_][\w, ]*?)\s*:\s*(?P<type>.*)$
 def docstring_parameters(target: Callable) -> dict[str, tuple[str, str]]:
     """``{name: (type, description)}`` from the Parameters section of a NumPy-style docstring
     (``a, b : float`` lines give both names the same entry)."""
-    lines = inspect.cleandoc(target.__doc__ or "").splitlines()
+    lines = []
+    for line in inspect.cleandoc(target.__doc__ or "").splitlines():
+        if lines and lines[-1].rstrip().endswith(",") and not lines[-1].startswith(" "):
+            lines[-1] = f"{lines[-1].rstrip()} {line.strip()}"  # a list of names over lines
+        else:
+            lines.append(line)
     result: dict[str, tuple[str, str]] = {}
     inside = False
     current: list[str] = []
@@ -304,6 +309,11 @@ def docstring_parameters(target: Callable) -> dict[str, tuple[str, str]]:
             for name in current:
                 kind, text = result[name]
                 result[name] = (kind, f"{text} {line.strip()}".strip())
+    for name, (kind, text) in result.items():  # "As for :func:`other`.": other's entry
+        match = re.fullmatch(r"As for :func:`(\w+)`\.?", text)
+        other = getattr(inspect.getmodule(target), match[1], None) if match else None
+        if other is not None:
+            result[name] = docstring_parameters(other).get(name, (kind, text))
     return result
 
 

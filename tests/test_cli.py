@@ -161,8 +161,9 @@ def test_models_lists_every_kind_and_set(runs):
     result = runs["models"]
     assert result.returncode == 0, result.stderr
     text = result.stdout
-    for kind in ("tracks:", "soils:", "vehicles:", "scenarios:"):
+    for kind in ("tracks:", "soils:", "vehicles:", "scenarios:", "buildings:", "criteria:"):
         assert kind in text
+    assert "roughness:" in text and "  iso3095 " in text and "  din4150_2 " in text
     for name in ("ballast", "ballast_usp_10", "ballast_100ei", "homogeneous_150", "site_w"):
         assert f"  {name} " in text
     assert "standard_train" in text and "standard " in text

@@ -95,11 +95,22 @@ def _error(load, name: str) -> str:
 
 def test_listing_holds_every_set_with_a_description():
     listing = list_models()
-    assert list(listing) == list(KINDS)
+    assert list(listing) == [*KINDS, "criteria", "roughness"]
     for kind, names in EXPECTED.items():
         assert list(listing[kind]) == sorted(names)
         for description in listing[kind].values():
             assert description and "\n" not in description
+
+
+def test_listing_covers_every_folder_of_models():
+    """`railvib models` claims to show what models/ holds: every folder but the generated
+    tables/, with every TOML file in it (criteria/ and roughness/ were left out)."""
+    listing = list_models()
+    folders = {path.name for path in models_directory().iterdir() if path.is_dir()}
+    assert folders - {"tables", "__pycache__"} <= set(listing)
+    for kind in folders - {"tables", "__pycache__"}:
+        files = {path.stem for path in (models_directory() / kind).glob("*.toml")}
+        assert set(listing[kind]) == files, kind
 
 
 def test_every_file_loads():

@@ -60,6 +60,7 @@ from .scenario_tables import load_scenario_tables
 __all__ = [
     "ENVIRONMENT_VARIABLE",
     "KINDS",
+    "LISTED_KINDS",
     "TRACK_FACTORIES",
     "Scenario",
     "list_models",
@@ -77,6 +78,10 @@ ENVIRONMENT_VARIABLE = "RAILVIB_MODELS"
 
 #: The model kinds, each a sub-folder of the models directory.
 KINDS = ("tracks", "soils", "vehicles", "scenarios", "buildings")
+#: Every folder of the models directory that :func:`list_models` lists: the model kinds, the
+#: standards' criteria (``railvib.analyses.assess``) and the roughness spectra
+#: (``unevenness``); ``tables/`` (generated soil tables) is not a set of models.
+LISTED_KINDS = (*KINDS, "criteria", "roughness")
 
 #: Track factories a track file may name in ``factory``.
 TRACK_FACTORIES: dict[str, Callable[..., Track]] = {
@@ -282,8 +287,8 @@ def list_models() -> dict[str, dict[str, str]]:
     -------
     dict
         ``{kind: {name: description}}`` for the kinds ``tracks``, ``soils``, ``vehicles``,
-        ``scenarios`` and ``buildings`` (in that order), names sorted; a kind without a folder
-        maps to ``{}``.
+        ``scenarios``, ``buildings``, ``criteria`` and ``roughness`` (:data:`LISTED_KINDS`, in
+        that order), names sorted; a kind without a folder maps to ``{}``.
 
     Raises
     ------
@@ -292,7 +297,7 @@ def list_models() -> dict[str, dict[str, str]]:
     """
     directory = models_directory()
     listing: dict[str, dict[str, str]] = {}
-    for kind in KINDS:
+    for kind in LISTED_KINDS:
         listing[kind] = {}
         for name in _names(directory, kind):
             path = directory / kind / f"{name}.toml"

@@ -646,6 +646,8 @@ def single_beam_track(
         Mass per length, kg/m.
     width : float
         Width of the strip on the soil, m.
+    name : str
+        Name of the beam level (in messages and plots).
     """
     return Track(
         levels=(Beam(name=name, bending_stiffness=bending_stiffness, mass=mass),),

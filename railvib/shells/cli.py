@@ -72,7 +72,8 @@ def _parser() -> argparse.ArgumentParser:
     commands.add_parser(
         "models",
         help="list the parameter sets in models/",
-        description="List the tracks, soils, vehicles and scenarios in models/.",
+        description="List every set in models/ with its one-line description: tracks, soils, "
+        "vehicles, scenarios, buildings, the standards' criteria and the roughness spectra.",
     )
     _add_figures_parser(commands)
 
