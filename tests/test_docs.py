@@ -41,7 +41,7 @@ sys.path.insert(0, str(DOCS))
 import tables  # noqa: E402  (docs/tables.py)
 
 #: The pages whose examples are run: the getting-started page and the user's guide.
-GUIDE = sorted([DOCS / "getting_started.md", *(DOCS / "guide").glob("*.md")])
+GUIDE = sorted([ROOT / "README.md", DOCS / "getting_started.md", *(DOCS / "guide").glob("*.md")])
 #: Every page whose paths are checked: the docs' own Markdown, the README, models/README.md.
 PAGES = sorted(
     {
@@ -128,39 +128,12 @@ def in_scratch(tmp_path, monkeypatch):
 # ----------------------------------------------------------------------------------------------
 
 
-def _python_blocks(page: Path) -> list[Block]:
-    return [block for block in blocks(page) if block.lang in ("python", "pycon")]
-
-
-@pytest.mark.parametrize(
-    "page",
-    [page for page in GUIDE if _python_blocks(page)],
-    ids=lambda page: str(page.relative_to(DOCS)),
-)
-def test_python_examples_run(page, in_scratch, capsys):
-    namespace: dict = {"__name__": "__main__"}
-    for block in _python_blocks(page):
-        if block.skip is not None:
-            continue
-        if block.lang == "python":
-            exec(compile(block.reduced(), block.name, "exec"), namespace)
-            continue
-        parser = doctest.DocTestParser()
-        test = parser.get_doctest(block.reduced(), namespace, block.name, str(page), block.line)
-        flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
-        runner = doctest.DocTestRunner(optionflags=flags)
-        output = io.StringIO()
-        runner.run(test, out=output.write, clear_globs=False)
-        assert runner.failures == 0, f"{block.name}:\n{output.getvalue()}"
-    capsys.readouterr()
-
-
 # ----------------------------------------------------------------------------------------------
 # Command lines
 # ----------------------------------------------------------------------------------------------
 
 #: Commands shown for installing, testing and building, which the suite does not run again.
-_NOT_RUN = re.compile(r"^(python3? -m (pip|pytest|sphinx)|pip |export |cd |railvib sweep \.\.\.)")
+_NOT_RUN = re.compile(r"^(python3? -m (pip|pytest|sphinx)|pip )")
 
 
 def commands(code: str) -> list[str]:
@@ -175,15 +148,6 @@ def commands(code: str) -> list[str]:
             if command.strip():
                 result.append(command.strip())
     return result
-
-
-def shell_commands(page: Path) -> list[tuple[Block, str]]:
-    """The commands of the shell blocks of ``page`` that the suite runs, in page order."""
-    found = []
-    for block in blocks(page):
-        if block.lang in ("bash", "console", "sh") and block.skip is None:
-            found += [(block, command) for command in commands(block.reduced())]
-    return [(block, command) for block, command in found if not _NOT_RUN.match(command)]
 
 
 def run_command(command: str, cwd: Path) -> tuple[int, str, str]:
@@ -214,17 +178,44 @@ def run_command(command: str, cwd: Path) -> tuple[int, str, str]:
     return result.returncode, result.stdout, result.stderr
 
 
+def runnable(page: Path) -> list[Block]:
+    """The blocks of ``page`` that the suite runs: Python, pycon and shell blocks not skipped."""
+    kinds = ("python", "pycon", "bash", "console", "sh")
+    return [block for block in blocks(page) if block.lang in kinds and block.skip is None]
+
+
+def _run_python(block: Block, namespace: dict) -> None:
+    if block.lang == "python":
+        exec(compile(block.reduced(), block.name, "exec"), namespace)
+        return
+    parser = doctest.DocTestParser()
+    test = parser.get_doctest(block.reduced(), namespace, block.name, str(block.page), block.line)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    output = io.StringIO()
+    runner.run(test, out=output.write, clear_globs=False)
+    assert runner.failures == 0, f"{block.name}:\n{output.getvalue()}"
+
+
 @pytest.mark.parametrize(
     "page",
-    [page for page in GUIDE if shell_commands(page)],
-    ids=lambda page: str(page.relative_to(DOCS)),
+    [page for page in GUIDE if runnable(page)],
+    ids=lambda page: str(page.relative_to(ROOT)),
 )
-def test_command_line_examples_run(page, in_scratch):
-    """Every command of the page, in order in one scratch folder (a later command reads what an
-    earlier one wrote, as a user's session does), exits 0."""
-    for block, command in shell_commands(page):
-        code, out, err = run_command(command, in_scratch)
-        assert code == 0, f"{block.name}: {command}\nexit {code}\n{out[-2000:]}\n{err[-3000:]}"
+def test_the_examples_of_the_page_run(page, in_scratch, capsys):
+    """Every example of the page, in page order in one scratch folder, as a reader would run
+    them: the Python blocks in one namespace (a pycon block's outputs checked), each command of a
+    shell block exiting 0 (a later command reads what an earlier one wrote)."""
+    namespace: dict = {"__name__": "__main__"}
+    for block in runnable(page):
+        if block.lang in ("python", "pycon"):
+            _run_python(block, namespace)
+            continue
+        for command in commands(block.reduced()):
+            if _NOT_RUN.match(command):
+                continue
+            code, out, err = run_command(command, in_scratch)
+            assert code == 0, f"{block.name}: {command}\nexit {code}\n{out[-2000:]}\n{err[-3000:]}"
+    capsys.readouterr()
 
 
 _NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")

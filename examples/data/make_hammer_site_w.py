@@ -4,7 +4,7 @@ What a site survey would bring back for ``railvib fit-soil``: the transfer mobil
 hammer blows on the ground, measured by geophones at 3, 5, 10, 20 and 30 m, here computed from
 site W's layered soil (11 m of 270 m/s over 1000 m/s, D = 2.5 %, the paper's §5.2) with railvib's
 exact point-load transfer at a 2x refined quadrature, with 1 dB of Gaussian scatter (seed 1)
-standing for the scatter between blows. 40 frequencies, geometric from 2 to 100 Hz, so that a
+standing for the scatter between blows. 24 frequencies, geometric from 2 to 100 Hz (4 an octave), so that a
 fit runs in seconds to a minute. Run it again to make the file anew (the same bits).
 
     python examples/data/make_hammer_site_w.py [OUTPUT.csv]
@@ -23,7 +23,7 @@ from railvib.physics.soil import DEFAULT_QUADRATURE
 
 OUTPUT = Path(__file__).resolve().parent / "hammer_site_w.csv"
 DISTANCES = (3.0, 5.0, 10.0, 20.0, 30.0)  # m
-FREQUENCIES = np.geomspace(2.0, 100.0, 40)  # Hz
+FREQUENCIES = np.geomspace(2.0, 100.0, 24)  # Hz
 NOISE_DB = 1.0
 SITE_W = LayeredSoil(
     layers=(Layer(thickness=11.0, shear_wave_velocity=270.0),),
