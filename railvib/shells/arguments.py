@@ -1,6 +1,6 @@
-"""What the command line's subcommands share: number types of argparse, the train speed option,
-checks of output paths before any work (writable, a plot's suffix, matplotlib there), optional
-packages, and writing an output file atomically.
+"""What the command line's subcommands share: the parser (exit 2, an option given twice), number
+types of argparse, the train speed option, checks of output paths before any work (writable, a
+plot's suffix, matplotlib there), optional packages, and writing an output file atomically.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ import dataclasses
 import importlib.util
 import math
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from ..engine.options import OPTION
 from ..io.models import load_soil
 
 __all__ = [
+    "Parser",
     "add_soil",
     "add_cluster",
     "add_option",
@@ -31,11 +33,57 @@ __all__ = [
     "integer",
     "missing_extra",
     "require",
+    "require_packages",
     "train_speed",
     "with_soil",
     "write_atomically",
     "write_dataset",
 ]
+
+
+#: The options given so far in one parse (a namespace attribute, removed when the parse ends).
+_GIVEN = "_railvib_options_given"
+
+
+class _Store(argparse._StoreAction):
+    """argparse's ``store``, for an option given more than once: one that takes one value is
+    refused (argparse would keep the last value without a word), one that takes several
+    (``nargs`` ``+`` or ``*``) takes the values of every occurrence, in order."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = vars(namespace).setdefault(_GIVEN, set())
+        if self.dest in given:
+            if self.nargs not in ("+", "*"):
+                twice = f"{_shown(getattr(namespace, self.dest))}, then {_shown(values)}"
+                raise argparse.ArgumentError(self, f"given twice ({twice}); it takes one value")
+            values = [*getattr(namespace, self.dest), *values]
+        given.add(self.dest)
+        setattr(namespace, self.dest, values)
+
+
+def _shown(value: object) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse for railvib's commands (and its scripts): a usage error prints the usage and a
+    one-line message and exits with 2; an option given twice is refused if it takes one value
+    and takes all the values given if it takes several (:class:`_Store`, for every option of
+    every subcommand made with this class)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.register("action", None, _Store)
+        self.register("action", "store", _Store)
+
+    def parse_known_args(self, args=None, namespace=None):
+        namespace, rest = super().parse_known_args(args, namespace)
+        vars(namespace).pop(_GIVEN, None)
+        return namespace, rest
+
+    def error(self, message: str) -> None:  # pragma: no cover - argparse calls exit
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{self.prog.split()[0]}: error: {message}\n")
 
 
 _PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
@@ -104,6 +152,14 @@ OPTIONAL_PACKAGES = {
     "distributed": "sweep",
     "xarray": "sweep",
     "SALib": "uncertainty",
+    "fmpy": "fmu",
+}
+#: What each extra of railvib's installs (pyproject.toml), of the packages above.
+EXTRAS = {
+    "sweep": ("dask", "distributed", "xarray"),
+    "uncertainty": ("dask", "distributed", "SALib"),
+    "plot": ("matplotlib",),
+    "fmu": ("fmpy",),
 }
 
 
@@ -111,6 +167,36 @@ def missing_extra(package: str, extra: str, option: str | None = None) -> str:
     """The one-line message for an optional ``package`` that is not installed."""
     what = f"{option} needs" if option else "this command needs"
     return f"{what} {package}, which is not installed: pip install 'railvib[{extra}]'"
+
+
+def require_packages(command: str, extra: str, packages: dict[str, str | None]) -> None:
+    """Refuse ``command`` (ValueError, exit 2) before any work if any of ``packages`` is
+    missing, naming every missing one at once and the extras that install them all: the
+    command's own ``extra`` for those it has, each package's own extra for the others.
+
+    ``packages`` maps an import name to the option that needs it (None: the command itself).
+    """
+    missing = [name for name in packages if not _installed(name)]
+    if not missing:
+        return
+    extras = [extra] if any(name in EXTRAS[extra] for name in missing) else []
+    for name in missing:
+        if name not in EXTRAS[extra] and OPTIONAL_PACKAGES[name] not in extras:
+            extras.append(OPTIONAL_PACKAGES[name])
+    named = [f"{name} (for {packages[name]})" if packages[name] else name for name in missing]
+    listed = named[0] if len(named) == 1 else f"{', '.join(named[:-1])} and {named[-1]}"
+    verb = "is" if len(named) == 1 else "are"
+    raise ValueError(
+        f"{command} needs {listed}, which {verb} not installed: "
+        f"pip install 'railvib[{','.join(extras)}]'"
+    )
+
+
+def _installed(package: str) -> bool:
+    try:
+        return importlib.util.find_spec(package) is not None
+    except (ImportError, ValueError):
+        return False
 
 
 def require(package: str, option: str) -> None:
