@@ -270,7 +270,7 @@ def test_the_number_comparison_can_fail():
 
 _TOP = "railvib|fmu_src|tests|benchmarks|examples|docs|models"
 _PATH = re.compile(rf"(?<![\w./-])(?:{_TOP})/[\w.*/<>-]*[\w*/>]")
-_MODULE = re.compile(r"(?<![\w./-])railvib(?:\.\w+)+")
+_MODULE = re.compile(r"(?<![\w./-])railvib(?:\.\w+)+(?![\w-])")  # not a key railvib.x-y
 _LINK = re.compile(r"\]\((?!https?:|mailto:|#)([^)\s]+)\)")
 
 

@@ -4,8 +4,8 @@ What a site survey would bring back for ``railvib fit-soil``: the transfer mobil
 hammer blows on the ground, measured by geophones at 3, 5, 10, 20 and 30 m, here computed from
 site W's layered soil (11 m of 270 m/s over 1000 m/s, D = 2.5 %, the paper's §5.2) with railvib's
 exact point-load transfer at a 2x refined quadrature, with 1 dB of Gaussian scatter (seed 1)
-standing for the scatter between blows. 24 frequencies, geometric from 2 to 100 Hz (4 an octave), so that a
-fit runs in seconds to a minute. Run it again to make the file anew (the same bits).
+standing for the scatter between blows. 24 frequencies, geometric from 2 to 100 Hz (4 an octave),
+so that a fit runs in seconds to a minute. Run it again to make the file anew (the same bits).
 
     python examples/data/make_hammer_site_w.py [OUTPUT.csv]
 """
