@@ -362,6 +362,14 @@ def test_the_command_line_reference_holds_every_option_of_every_subcommand():
                     assert f"`{flag}" in page, (name, flag)
 
 
+def test_every_option_of_every_subcommand_says_what_it_does():
+    """--help reads correctly: every option has a help text, none with a %-format left over."""
+    for name, sub in tables.subcommands(tables.command_parser()).items():
+        for flags, _, text in tables.option_rows(sub):
+            assert text.strip(), f"railvib {name} {flags}: no help text"
+            assert "%" not in text.replace(" %", "").replace("%)", ""), (name, flags, text)
+
+
 def test_the_fmu_table_holds_every_variable_of_the_declaration():
     import railvib_fmu_spec as spec
 

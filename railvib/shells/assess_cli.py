@@ -113,7 +113,12 @@ def add_parser(commands) -> None:
         help="samples per second of the passages, Hz, in (563.7, 100000]; default 1024",
     )
     p.add_argument("--workers", type=integer, default=1, help="processes, [1, 64] (1)")
-    p.add_argument("--format", choices=("table", "json", "csv"), default="table")
+    p.add_argument(
+        "--format",
+        choices=("table", "json", "csv"),
+        default="table",
+        help="output: the verdict table (default), JSON with every value, or CSV of the verdicts",
+    )
     p.add_argument("--output", type=Path, help="write to this file instead of stdout")
     p.add_argument("--plot", type=Path, help="plot KB_F(t) of the median passage (PNG, PDF, SVG)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")

@@ -117,7 +117,12 @@ def _add_predict_parser(commands) -> None:
         help="measured axle-box acceleration: 25 band rms values in m/s^2 (1-250 Hz), or a CSV "
         "file of band centre in Hz, acceleration in m/s^2; dynamic loads are then m_W*a",
     )
-    predict.add_argument("--format", choices=("table", "json", "csv"), default="table")
+    predict.add_argument(
+        "--format",
+        choices=("table", "json", "csv"),
+        default="table",
+        help="output: the band table (default), JSON or CSV, every column with its unit",
+    )
     predict.add_argument("--output", type=Path, help="write to this file instead of stdout")
     predict.add_argument("--plot", type=Path, help="also write a band plot (PNG, PDF, SVG)")
 

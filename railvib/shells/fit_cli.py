@@ -106,7 +106,12 @@ def add_parser(commands) -> None:
         help="generations per restart, 5-1000 (default 40)",
     )
     add_cluster(fit, workers="1, in this process")
-    fit.add_argument("--format", choices=("table", "json"), default="table")
+    fit.add_argument(
+        "--format",
+        choices=("table", "json"),
+        default="table",
+        help="output: the fitted values with their intervals as a table (default) or JSON",
+    )
     fit.add_argument("--output", type=Path, help="write the fitted soil (TOML, models/soils)")
     fit.add_argument("--ensemble", type=Path, help="write the accepted models (JSON)")
     fit.add_argument("--plot", type=Path, help="measured vs fitted and the trade-off (PNG, ...)")

@@ -87,7 +87,12 @@ def add_parser(commands) -> None:
         "sampling_rate",
         help="samples per second of the passages, Hz, in (563.7, 100000]; default 1024",
     )
-    p.add_argument("--format", choices=("table", "json", "csv"), default="table")
+    p.add_argument(
+        "--format",
+        choices=("table", "json", "csv"),
+        default="table",
+        help="output: the insertion-loss table (default), JSON or CSV",
+    )
     p.add_argument("--output", type=Path, help="write to this file instead of stdout")
     p.add_argument("--plot", type=Path, help="plot the IL per band (PNG, PDF, SVG)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")

@@ -55,7 +55,12 @@ def add_parser(commands) -> None:
     p.add_argument(
         "--soil-ensemble", type=Path, help="the soil from railvib fit-soil --ensemble FILE"
     )
-    p.add_argument("--format", choices=("table", "json"), default="table", help="stdout")
+    p.add_argument(
+        "--format",
+        choices=("table", "json"),
+        default="table",
+        help="output on stdout: the summary table (default) or JSON",
+    )
     p.add_argument("--output", type=Path, help="band statistics as CSV")
     p.add_argument("--samples-output", type=Path, help="one row per sample and distance (CSV)")
     p.add_argument("--netcdf", type=Path, help="samples and statistics as NetCDF (xarray)")
