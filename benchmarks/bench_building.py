@@ -17,7 +17,8 @@ footing refined: twice the footing frequencies per octave, twice the cells per w
 the cell cap raised to 3000), twice the radius steps of the regular part's table. Prints the
 largest difference per setting and building, in dB, and per band for the raft.
 
-Nothing is asserted: the figures go into the README and ``benchmarks/results-building-*.txt``.
+Nothing is asserted: the figures go into docs/guide/building.md and
+``benchmarks/results-building-*.txt``.
 """
 
 from __future__ import annotations

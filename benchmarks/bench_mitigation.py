@@ -17,7 +17,8 @@ in each, on soils no table was made for (site W with its layer changed), 160 km/
   **warm**: the same call again (target: under 50 ms); **tables**: the call with the soil's and
   the tracks' tables kept but the predictions, passages and insertion losses dropped.
 
-Nothing is asserted: the figures go into the README and ``benchmarks/results-mitigation-*.txt``.
+Nothing is asserted: the figures go into docs/guide/mitigation.md and
+``benchmarks/results-mitigation-*.txt``.
 """
 
 from __future__ import annotations

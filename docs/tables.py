@@ -229,41 +229,25 @@ def cli_page() -> str:
 
 
 def fmu_rows() -> list[tuple[str, ...]]:
-    """One row per FMU variable (an array or a band set once): name, causality, variability,
-    type, unit, range or values, start, description."""
+    """One row per FMU variable (an array or a band set once), from the spec's own
+    ``variable_table``: name, causality, variability, unit, range, start, description."""
     import railvib_fmu_spec as spec
 
     rows = []
-    for parameter in spec.PARAMETERS:
-        limits = parameter.limits
-        name = parameter.name if parameter.size == 1 else f"{parameter.name}[1..{parameter.size}]"
+    for name, causality, variability, unit, allowed, description in spec.variable_table():
+        parameter = spec.PARAMETER.get(name.partition("[")[0]) if causality == "parameter" else None
+        start = _code(repr(parameter.start)) if parameter is not None else "–"
+        if parameter is not None and parameter.limits is None:
+            allowed = "a string"
         rows.append(
-            (
-                _code(name),
-                "parameter",
-                "tunable" if parameter.tunable else "fixed",
-                parameter.kind,
-                parameter.unit or "–",
-                limits.allowed if limits is not None else "a string",
-                _code(repr(parameter.start)),
-                spec.parameter_description(parameter),
-            )
-        )
-    for output in spec.OUTPUTS:
-        name = f"{output.name}[1..{spec.N_BANDS}]" if output.banded else output.name
-        variability = (
-            "constant" if output.constant else "continuous" if output.continuous else "discrete"
-        )
-        description = spec.output_description(output, None)
-        rows.append(
-            (_code(name), "output", variability, "Real", output.unit, "–", "–", description)
+            (_code(name), causality, variability, unit or "–", allowed or "–", start, description)
         )
     return rows
 
 
 def fmu_page() -> str:
     """The FMUs' variables, from ``fmu_src/railvib_fmu_spec.py``."""
-    header = ("name", "causality", "variability", "type", "unit", "range", "start", "description")
+    header = ("name", "causality", "variability", "unit", "range", "start", "description")
     return (
         "# FMU variables\n\n"
         "Generated from the FMUs' one declaration, `fmu_src/railvib_fmu_spec.py` (`PARAMETERS`, "

@@ -8,7 +8,7 @@ values, with their messages, are the case layer's (``railvib.engine.case.FMU_LIM
 ``check_fmu_argument``), the same that :func:`railvib.fmu_case` applies; :func:`check_start_values`
 applies them to a host's start values before it starts (``build_fmu.py --run``, the examples).
 
-Kept apart from ``railvib_fmu.py`` so that the build script, the tests and the README table can
+Kept apart from ``railvib_fmu.py`` so that the build script, the tests and the docs' table can
 read the interface without importing pythonfmu's slave machinery; the module name is unique so
 that it cannot collide with another FMU's modules in one process.
 """
@@ -501,7 +501,8 @@ def decorate(root: Element) -> Element:
 
 
 def variable_table() -> list[tuple[str, str, str, str, str, str]]:
-    """(name, causality, variability, unit, range, description) rows, for the README."""
+    """(name, causality, variability, unit, range, description) rows, for the docs' FMU
+    variable table (``docs/tables.py``)."""
     rows = []
     for parameter in PARAMETERS:
         rows.append(

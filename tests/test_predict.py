@@ -225,7 +225,7 @@ def test_site_w_static_and_dynamic_loads_at_30_m(site_w):
     160 km/h, formulas 17–18). With the filter computed from the track on the continuous site-W
     soil the cut-off lies near 17 Hz: the support irregularities are filtered less (larger
     dynamic loads below 20 Hz) and the scattered pulses are weaker, so the two maxima come out
-    of the same order (README, "Differences from the paper").
+    of the same order (docs/theory/modelling.md, "Differences from the paper").
     """
     kwargs = dict(
         speed=SPEED,

@@ -2,7 +2,7 @@
 
 Each test checks the model against a sentence of the paper (or the reading notes' list of
 results); where the faithful model differs, the test asserts what the model gives and the
-docstring says why (see also README, "Modelling choices").
+docstring says why (see also docs/theory/modelling.md, "Modelling choices").
 """
 
 import numpy as np

@@ -21,7 +21,7 @@ excitation points (spacing dy, Hanning window), it leaves the receiver the energ
 All axles see the same track irregularities, so their loads are coherent with the delays of the
 axle sequence. The paper normalises its train-load transfer function differently (speed
 independent, Fig. 9c–d); railvib keeps one normalisation for static and dynamic loads so the two
-can be compared (README, "Modelling choices").
+can be compared (docs/theory/modelling.md, "Modelling choices").
 """
 
 from __future__ import annotations
