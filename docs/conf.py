@@ -63,5 +63,9 @@ html_theme_options = {
     "footer_start": ["copyright"],
     "footer_end": [],
 }
-html_sidebars = {"**": ["sidebar-nav-bs"]}
-html_static_path: list[str] = []
+# The top-level pages have no section to navigate: no left sidebar there (wider tables).
+_TOP_PAGES = ("index", "getting_started", "models", "model_keys", "api", "cli", "performance")
+html_sidebars = {"**": ["sidebar-nav-bs"], **{page: [] for page in _TOP_PAGES}}
+html_sidebars.update({page: [] for page in ("resources", "architecture", "changelog")})
+html_static_path = ["_static"]
+html_css_files = ["custom.css"]

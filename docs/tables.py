@@ -194,9 +194,9 @@ def option_rows(parser: argparse.ArgumentParser) -> list[tuple[str, str, str]]:
 
 
 def _usage(parser: argparse.ArgumentParser) -> str:
-    """The usage line as ``--help`` prints it on a terminal 100 columns wide."""
+    """The usage line as ``--help`` prints it on a terminal 80 columns wide."""
     saved = os.environ.get("COLUMNS")
-    os.environ["COLUMNS"] = "100"
+    os.environ["COLUMNS"] = "80"
     try:
         return parser.format_usage().strip()
     finally:
@@ -228,6 +228,11 @@ def cli_page() -> str:
 # ----------------------------------------------------------------------------------------------
 
 
+def _short(value: object) -> str:
+    """A start value as the table shows it (a float to 6 figures)."""
+    return f"{value:.6g}" if isinstance(value, float) else repr(value)
+
+
 def fmu_rows() -> list[tuple[str, ...]]:
     """One row per FMU variable (an array or a band set once), from the spec's own
     ``variable_table``: name, causality, variability, unit, range, start, description."""
@@ -236,7 +241,7 @@ def fmu_rows() -> list[tuple[str, ...]]:
     rows = []
     for name, causality, variability, unit, allowed, description in spec.variable_table():
         parameter = spec.PARAMETER.get(name.partition("[")[0]) if causality == "parameter" else None
-        start = _code(repr(parameter.start)) if parameter is not None else "–"
+        start = _code(_short(parameter.start)) if parameter is not None else "–"
         if parameter is not None and parameter.limits is None:
             allowed = "a string"
         rows.append(
