@@ -77,7 +77,7 @@ API_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "foundation_stiffness",
         ),
     ),
-    ("Errors and the cache", ("ArgumentError", "cache_info", "clear_caches")),
+    ("Errors and the cache", ("ArgumentError", "NonFiniteResult", "cache_info", "clear_caches")),
 )
 
 #: The engine's documented entry points (beside ``railvib.__all__``).

@@ -337,12 +337,40 @@ def test_every_link_and_image_of_the_docs_exists(page):
     assert not missing, f"{page.relative_to(ROOT)} links to files that do not exist: {missing}"
 
 
+_IMAGE = re.compile(r"!\[[^\]]*\]\(([^)\s]+\.png)\)")
+_SCRIPTS = [p for p in ROOT.glob("**/*.py") if ".venv" not in p.parts and "tests" not in p.parts]
+
+
+def image_is_made(image: Path, text: str) -> bool:
+    """``image`` is made by a script of the repository (its name is written there) or by a
+    command the docs show (``--plot PATH``, ``--out PATH``, ``railvib figures --out DIR``)."""
+    relative = image.resolve().relative_to(ROOT).as_posix()
+    if relative.startswith("docs/figures/") and "railvib figures --out docs/figures" in text:
+        return True
+    if re.search(rf"--(plot|out) {re.escape(relative)}\b", text):
+        return True
+    return any(
+        relative in script.read_text(encoding="utf-8")
+        or f'"{image.name}"' in script.read_text(encoding="utf-8")
+        for script in _SCRIPTS
+    )
+
+
+def test_every_figure_in_the_docs_is_made_by_a_script_of_the_repository():
+    text = "\n".join(page.read_text(encoding="utf-8") for page in PAGES)
+    for page in PAGES:
+        for target in _IMAGE.findall(page.read_text(encoding="utf-8")):
+            image = page.parent / target
+            assert image_is_made(image, text), f"{page.relative_to(ROOT)}: {target}: no script"
+
+
 def test_the_path_checks_can_fail(tmp_path):
     page = tmp_path / "page.md"
     page.write_text("see `railvib/excitation.py` and railvib.physics.nothing_here\n")
     assert named_paths(page) == {"railvib/excitation.py"}
     assert not _exists("railvib/excitation.py") and _exists("railvib/physics/excitation.py")
     assert not _resolves("railvib.physics.nothing_here") and _resolves("railvib.physics.bands")
+    assert not image_is_made(ROOT / "docs" / "fit_soil.png", "a page without its command")
 
 
 # ----------------------------------------------------------------------------------------------
