@@ -101,7 +101,7 @@ def test_no_help_text_of_railvib_shows_argparse_escapes():
     """``railvib fit-soil --help`` printed "90 %%": argparse formats help strings with %, not
     descriptions; every text renders and none shows a doubled %."""
     texts = dict(_help_texts())
-    assert len(texts) == 8  # railvib and its 7 subcommands
+    assert len(texts) == 9  # railvib and its 8 subcommands (mitigation the eighth)
     for name, text in texts.items():
         assert "%%" not in text and "%(" not in text, name
     assert "90 % intervals" in texts["railvib fit-soil"]
