@@ -126,7 +126,7 @@ def test_with_a_building_the_floor_and_the_room():
         ({"mitigated": "no_such_track"}, "unknown track 'no_such_track'; available in"),
         ({"mitigated": 3.0}, "track must be a Track, a name in models/tracks"),
         ({"speed": 500.0}, "speed must lie in [1,"),
-        ({"distance": -3.0}, "distance must lie in (0, inf) m"),
+        ({"distance": -3.0}, "distance must lie in (0, 200] m"),
         ({"stiffness_scatter": 0.99}, "stiffness_scatter must lie in [0, 0.95]"),
     ],
 )
@@ -177,7 +177,7 @@ def test_the_command_line_writes_table_json_csv_and_plot(tmp_path, capsys):
         (["--track", "floating_slab_10hz"], "unknown track 'floating_slab_10hz'; available in"),
         (["--track", "slab_track", "--reference", "nope"], "unknown track 'nope'"),
         (["--track", "slab_track", "--scatter", "0.99"], "--scatter must lie in [0, 0.95]"),
-        (["--track", "slab_track", "--distance", "-1"], "distance must lie in (0, inf) m"),
+        (["--track", "slab_track", "--distance", "-1"], "distance must lie in (0, 200] m"),
         (["--track", "/no/such/track.toml"], "track file '/no/such/track.toml' does not exist"),
     ],
 )
