@@ -18,6 +18,7 @@ from .analyses.fit import fit_soil
 from .analyses.mitigation import InsertionLoss, insertion_loss
 from .analyses.sweep import SweepResult, sweep
 from .analyses.uncertainty import uncertainty
+from .base.finite import NonFiniteResult
 from .base.memo import cache_info, clear_caches
 from .base.validate import ArgumentError
 
@@ -57,6 +58,7 @@ from .physics.vehicle import Vehicle
 
 __all__ = [
     "ArgumentError",
+    "NonFiniteResult",
     "BandGrid",
     "Building",
     "HalfSpace",

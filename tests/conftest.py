@@ -16,6 +16,31 @@ def pytest_addoption(parser):
         "20 before an FMU change is called done",
     )
     parser.addoption(
+        "--property-cases",
+        type=int,
+        default=0,
+        help="cases of the finite-results property test (tests/test_finite.py) drawn over the "
+        "whole public range, refinement up to 4 (default 0: a seeded handful, refinement <= 1)",
+    )
+    parser.addoption(
+        "--property-seed",
+        type=int,
+        default=29,
+        help="seed of the finite-results property test's cases",
+    )
+    parser.addoption(
+        "--contract",
+        action="store_true",
+        default=False,
+        help="the full accuracy contract (tests/test_contract.py): six soils, every band, "
+        "against refinement 8 (about an hour in all, 1.3-2.3 GB per soil)",
+    )
+    parser.addoption(
+        "--contract-record",
+        default=None,
+        help="append the contract's figures (JSON lines) to this file",
+    )
+    parser.addoption(
         "--dask-repeats",
         type=int,
         default=1,

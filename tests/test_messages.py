@@ -14,8 +14,8 @@ import pytest
 
 import railvib
 from railvib.analyses.assess._filters import KBFRunning
+from railvib.base.numerics import WavenumberQuadrature
 from railvib.base.validate import check_choice, check_int, check_real, shown
-from railvib.base.wavenumber import WavenumberQuadrature
 from railvib.io.transfer_data import read_transfer_csv
 from railvib.physics.bands import band_energies
 from railvib.physics.excitation import RoughnessSpectrum, axle_box_loads

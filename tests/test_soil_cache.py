@@ -70,6 +70,16 @@ def test_cache_bound_and_read_only_results():
         TransferCache(max_bytes=0)
 
 
+def test_cache_keys_in_use_order_and_discard_frees_their_bytes():
+    cache = TransferCache(max_bytes=10_000)
+    for key in "abc":
+        cache.put(key, np.zeros(100))  # 800 bytes each
+    cache.get("a")
+    assert cache.keys() == ["b", "c", "a"]  # least recently used first
+    assert cache.discard(["a", "c", "missing"]) == 2
+    assert cache.keys() == ["b"] and cache.nbytes == 800
+
+
 def test_cache_key_depends_on_every_input():
     soil = HalfSpace(shear_wave_velocity=200.0)
     r = np.array([1.0, 2.0])
@@ -147,3 +157,76 @@ def test_results_are_writable_copies():
     transfer = soil.point_load_transfer(np.array([3.0, 4.0]), 10.0)
     transfer[:] = 0.0
     assert np.all(soil.point_load_transfer(np.array([3.0, 4.0]), 10.0) != 0.0)
+
+
+def test_the_tables_hold_the_tracks_compliance_on_the_soil(tmp_path):
+    """K_T on a continuous soil (the costliest part of a first prediction) is cached under a
+    stable string key, so a table file holds it and another process takes it from there."""
+    import railvib
+    from railvib.physics.soil._store import load_tables, save_tables
+    from railvib.physics.track_response import _track_compliance
+
+    soil = HalfSpace(shear_wave_velocity=180.0)
+    track = railvib.ballast_track()
+    f = np.geomspace(2.0, 200.0, 20)
+    transfer_cache.clear()
+    value = _track_compliance(track, soil, f)
+    assert any(
+        k.startswith("track_compliance-") for k in transfer_cache._entries if isinstance(k, str)
+    )
+    path = save_tables(tmp_path / "tables.npz")
+    transfer_cache.clear()
+    assert load_tables(path) > 0
+    misses = transfer_cache.misses
+    assert np.array_equal(_track_compliance(track, soil, f), value)
+    assert transfer_cache.misses == misses  # from the file, not computed
+
+
+def test_another_distance_takes_the_saved_integrands(tmp_path, monkeypatch):
+    """The point-load integral's distance-independent part is saved with the tables: another
+    receiver distance on the same grid (r_max up to 64 m) needs only the Bessel products, and
+    gives what computing everything would."""
+    import railvib.physics.soil._hankel as hankel
+    from railvib.physics.soil._store import load_tables, save_tables
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=4.0, shear_wave_velocity=160.0),),
+        halfspace=HalfSpace(shear_wave_velocity=450.0),
+    )
+    f = np.geomspace(1.0, 120.0, 40)
+    soil.point_load_transfer(np.array([[5.0], [40.0]]), f)
+    path = save_tables(tmp_path / "tables.npz")
+    transfer_cache.clear()
+    expected = soil.point_load_transfer(np.array([[12.0], [40.0]]), f)  # computed afresh
+    transfer_cache.clear()
+    load_tables(path)
+
+    def refuse(*arguments):
+        raise AssertionError("the integrands were computed again")
+
+    monkeypatch.setattr(hankel, "remainder_integrands", refuse)
+    np.testing.assert_array_equal(soil.point_load_transfer(np.array([[12.0], [40.0]]), f), expected)
+
+
+def test_the_tables_hold_the_fitted_winkler_support(tmp_path, monkeypatch):
+    """The Winkler fit (every prediction on a soil needs it, whatever its speed) is saved with
+    the tables: another process takes it from there without one strip evaluation, and gets
+    the value the fit computes."""
+    import railvib.physics.soil._soils as soils
+    from railvib.physics.soil._store import load_tables, save_tables
+
+    soil = LayeredSoil(
+        layers=(Layer(thickness=6.0, shear_wave_velocity=180.0),),
+        halfspace=HalfSpace(shear_wave_velocity=500.0),
+    )
+    transfer_cache.clear()
+    fitted = soil.winkler_fit(2.8, 0.9)
+    path = save_tables(tmp_path / "tables.npz")
+    transfer_cache.clear()
+    load_tables(path)
+
+    def refuse(*arguments):
+        raise AssertionError("the strip was evaluated again")
+
+    monkeypatch.setattr(soils._SoilMethods, "_strip_compliance", refuse)
+    assert soil.winkler_fit(2.8, 0.9) == fitted

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..base.memo import memoize
+from ..base.numerics import NUMERICS, Numerics
 from ..base.validate import ArgumentError, check_int
 from ..io.buildings import load_building
 from ..physics.building import Building, a_weighted_total, room_level
@@ -41,14 +42,16 @@ __all__ = [
     "BuildingBands",
     "BuildingSignals",
     "building_bands",
+    "building_records",
     "building_signals",
     "building_weights",
     "resolve_building",
 ]
 
 #: Frequencies per octave of the transfer a passage signal is filtered with (interpolated to
-#: the signal's FFT lines; floor resonances of ζ ≥ 1 % are 2ζ = 2 % wide, 1/3 of this step).
-SIGNAL_TRANSFER_PER_OCTAVE = 96
+#: the signal's FFT lines; floor resonances of ζ ≥ 1 % are 2ζ = 2 % wide, 3 of these steps):
+#: ``building_signal_per_octave`` of the case's numerics, this at refinement 1.
+SIGNAL_TRANSFER_PER_OCTAVE = NUMERICS.building_signal_per_octave
 
 
 def resolve_building(building: object, storey: object) -> tuple[Building | None, int]:
@@ -73,14 +76,17 @@ def building_weights(case, x: np.ndarray, f: np.ndarray) -> np.ndarray:
     """(3, n_x, n_f): |H_foundation|², |H_floor|² of the case's storey and the floor's mean
     square ratio, at distances ``x`` (m) and frequencies ``f`` (Hz); read-only, cached (they
     do not depend on the train: another speed or scatter reuses them)."""
-    return _weights(case.building, case.soil, case.storey, np.asarray(x, float), f)
+    x = np.asarray(x, float)
+    return _weights(case.building, case.soil, case.storey, x, f, case.numerics)
 
 
 @memoize
-def _weights(building: Building, soil, storey: int, x: np.ndarray, f: np.ndarray) -> np.ndarray:
+def _weights(
+    building: Building, soil, storey: int, x: np.ndarray, f: np.ndarray, numerics: Numerics
+) -> np.ndarray:
     weights = np.empty((3, x.size, f.size))
     for i, distance in enumerate(x):
-        transfer = building_kernel(building, soil, f, float(distance))
+        transfer = building_kernel(building, soil, f, float(distance), numerics)
         weights[0, i] = np.abs(transfer.foundation) ** 2
         weights[1, i] = np.abs(transfer.floor[storey - 1]) ** 2
         weights[2, i] = transfer.floor_mean_square[storey - 1]
@@ -127,8 +133,9 @@ def _signal_transfer(case, fs: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
     """The floor's transfer and the room's pressure gain on a log grid up to fs/2 (Hz)."""
     top = 0.5 * fs
     octaves = np.log2(top / 0.25)
-    f = 0.25 * 2.0 ** np.linspace(0.0, octaves, int(np.ceil(octaves * SIGNAL_TRANSFER_PER_OCTAVE)))
-    transfer = building_kernel(case.building, case.soil, f, case.distance[0])
+    per_octave = case.numerics.building_signal_per_octave
+    f = 0.25 * 2.0 ** np.linspace(0.0, octaves, int(np.ceil(octaves * per_octave)))
+    transfer = building_kernel(case.building, case.soil, f, case.distance[0], case.numerics)
     storey = case.storey - 1
     floor = case.building.floors[storey]
     height = case.building.walls.storey_height
@@ -161,3 +168,15 @@ def building_signals(case, velocity: np.ndarray, fs: float, n_pad: int) -> Build
         room_pressure_a=pressure_a,
         room_level_a=time_weighted_level(pressure_a, fs, "fast"),
     )
+
+
+def building_records(case, velocity: np.ndarray, fs: float, n_pad: int) -> dict:
+    """:func:`building_signals` under the names of :class:`railvib.engine.signal.PassageSignal`'s
+    fields, each as long as ``velocity``."""
+    through = building_signals(case, velocity, fs, n_pad)
+    return {
+        "floor_velocity": through.floor_velocity,
+        "floor_acceleration": through.floor_acceleration,
+        "room_pressure_A": through.room_pressure_a,
+        "room_level_A": through.room_level_a,
+    }

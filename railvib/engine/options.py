@@ -304,6 +304,14 @@ OPTIONS: tuple[Option, ...] = (
         checked=False,
     ),
     Option(
+        name="refinement",
+        help="factor on every quadrature and grid of the numerics (railvib.base.numerics): "
+        "steps divided, node counts multiplied; 1 is within 1e-4 of the converged bands",
+        default=1.0,
+        low=0.25,
+        high=4.0,
+    ),
+    Option(
         name="building",
         help="a building the vibration reaches (a name in models/buildings or a building "
         "file): adds its floor's vibration and the room's ground-borne noise (default: none, "

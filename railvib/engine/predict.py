@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..base.finite import check_finite
 from ..base.memo import cached
 from ..base.progress import Progress, progress_function
 from ..physics.bands import BandGrid
@@ -174,6 +175,7 @@ def predict(
     progress: bool | Progress = False,
     unevenness: object = "paper",
     axle_box_acceleration: object = None,
+    refinement: float = 1.0,
     building: object = None,
     storey: int = 1,
 ) -> Prediction:
@@ -231,6 +233,11 @@ def predict(
     axle_box_acceleration : array_like, optional
         Measured band rms axle-box accelerations, m/s², one per band: the dynamic loads are then
         m_W·a (paper §5.1), bypassing the irregularities (:mod:`railvib.physics.excitation`).
+    refinement : float
+        Factor on every quadrature and grid of the numerics, in [0.25, 4]
+        (:mod:`railvib.base.numerics`): steps divided by it, node counts multiplied; the
+        default grid gets 16·refinement points per band. 1 keeps the bands within 1e-4 of the
+        converged ones (README, "Performance"); the cost grows about like the refinement.
     building : str, os.PathLike or Building, optional
         A building the vibration reaches (a name in ``models/buildings``, a building file, or a
         :class:`railvib.physics.building.Building`) on the soil, with the foundation's edge
@@ -304,7 +311,7 @@ def _compute(case: Case, report: Progress) -> Prediction:
         value = np.sqrt(np.maximum(energy, 0.0) / case.reference_time)
         return value[0] if case.scalar else value
 
-    return Prediction(
+    prediction = Prediction(
         band_centres=grid.centres,
         nominal_centres=grid.nominal,
         distance=x[0] if case.scalar else x,
@@ -319,6 +326,28 @@ def _compute(case: Case, report: Progress) -> Prediction:
         settings=_settings(case),
         **({} if inside is None else _building_fields(inside)),
     )
+    check_prediction(prediction, case)
+    return prediction
+
+
+def check_prediction(prediction: Prediction, case: Case) -> None:
+    """Raise :class:`railvib.base.finite.NonFiniteResult` if a band value of ``prediction`` is
+    NaN or inf, naming the part, the case, the distances and the bands."""
+    axes = (("distance", case.distances, "m"), ("band centre", prediction.band_centres, "Hz"))
+    parts = {
+        name: getattr(prediction, name)
+        for name in ("total", "static", "dynamic", "quasi_static", "scattered", "dynamic_load")
+    }
+    parts.update(
+        (f"dynamic_load_components[{name!r}]", value)
+        for name, value in prediction.dynamic_load_components.items()
+    )
+    if prediction.foundation is not None:  # the building's bands and the room's levels
+        parts.update((name, getattr(prediction, name)) for name in ("foundation", "floor", "noise"))
+    for name, value in parts.items():
+        check_finite(f"Prediction.{name}", value, case=case.description, axes=axes)
+    if prediction.noise_A is not None:
+        check_finite("Prediction.noise_A", prediction.noise_A, case=case.description, axes=axes[:1])
 
 
 def _building_fields(inside) -> dict:
@@ -340,6 +369,7 @@ def _settings(case: Case) -> dict:
         "support": case.support_label,
         "reference_time": case.reference_time,
         "points_per_band": case.grid.points_per_band,
+        "refinement": case.refinement,
         "track": case.track.name,
         "axle_load": case.vehicle.axle_load,
         "wheelset_mass": case.vehicle.wheelset_mass,
@@ -381,7 +411,7 @@ def _monte_carlo_energies(case: Case, transfer, filter_function, mean, v_quasi, 
     scattered_energy = np.zeros_like(quasi_energy)
     static_energy = np.zeros_like(quasi_energy)
     weighted = None if weights is None else 0.0
-    table = FilterTable.build(filter_function, f, scatter)
+    table = FilterTable.build(filter_function, f, scatter, nodes=case.numerics.filter_table_nodes)
     batch = 25
     for start in range(0, realisations, batch):
         count = min(batch, realisations - start)

@@ -99,6 +99,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import fft
 
+from ..base.finite import check_finite
 from ..base.memo import cached
 from ..base.validate import check_choice
 from ..physics.bands import BandGrid
@@ -107,7 +108,7 @@ from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints
 from ..physics.track import Track
 from ..physics.vehicle import Vehicle
-from .building import building_signals
+from .building import building_records
 from .case import (
     MAX_SAMPLING_RATE,  # noqa: F401 - the bound of sampling_rate, named here as before
     ArgumentError,
@@ -263,6 +264,7 @@ def passage_signal(
     grid: BandGrid | None = None,
     unevenness: object = "paper",
     axle_box_acceleration: object = None,
+    refinement: float = 1.0,
     building: object = None,
     storey: int = 1,
 ) -> PassageSignal:
@@ -301,6 +303,9 @@ def passage_signal(
         16 points per band, 1–250 Hz).
     unevenness, axle_box_acceleration :
         The excitation input of the dynamic loads, as for :func:`railvib.predict`.
+    refinement : float
+        Factor on every quadrature and grid of the numerics, in [0.25, 4], as for
+        :func:`railvib.predict`.
     building, storey :
         A building at ``distance`` and its storey, as for :func:`railvib.predict`: adds the
         floor's velocity and the room's A-weighted level.
@@ -364,8 +369,10 @@ def _memory_sizes(signal: SignalCase) -> dict:
     return {
         "record": w.n_window,
         "output": w.n_out,
-        "source_frequencies": soil_frequencies(case.soil, case.distances, f_source, case.points),
-        "quadrature": SOURCE_LINE_QUADRATURE,
+        "source_frequencies": soil_frequencies(
+            case.soil, case.distances, f_source, case.points, case.numerics
+        ),
+        "quadrature": case.numerics.source_lines,
     }
 
 
@@ -389,6 +396,18 @@ class _Windows:
     @property
     def source_start(self) -> float:
         return self.start + self.offset / self.fs
+
+
+def _check_signal(case: Case, w: _Windows, time: np.ndarray, **parts: np.ndarray) -> None:
+    """Raise :class:`railvib.base.finite.NonFiniteResult` naming the part, the case and the
+    times (s) where a part of the signal is NaN or inf."""
+    for name, values in parts.items():
+        check_finite(
+            f"PassageSignal.{name}",
+            values,
+            case=case.description,
+            axes=(("time", time[: w.n_window], "s"),),
+        )
 
 
 def _windows(signal: SignalCase) -> _Windows:
@@ -443,6 +462,12 @@ def _passage(signal: SignalCase) -> PassageSignal:
     # the dynamic loads' tables on the band grid first: no array of the lines exists meanwhile
     dynamic = dynamic_sources(case, grid_transfer(case))
     target = dynamic.band_energy(case.grid, case.vehicle, case.speed)[0]
+    check_finite(
+        "PassageSignal: the dynamic loads' band energy",
+        target,
+        case=case.description,
+        axes=(("band centre", case.grid.centres, "Hz"),),
+    )
     v_static_1, f_source, arrivals = _single_axle_static(case, w, dynamic, rng)
     v_dynamic_1 = np.zeros(w.n_axle)
     v_dynamic_1[w.offset : w.offset + w.n_source] = _single_axle_dynamic(
@@ -463,29 +488,23 @@ def _passage(signal: SignalCase) -> PassageSignal:
     omega = 2.0 * np.pi * np.fft.rfftfreq(n_diff, 1.0 / w.fs)
     acceleration = np.fft.irfft(1j * omega * spectrum, n=n_diff)[: w.n_window]
 
-    def padded(values: np.ndarray) -> np.ndarray:
-        out = np.zeros(w.n_out)
+    def padded(values: np.ndarray, silence: float) -> np.ndarray:
+        out = np.full(w.n_out, silence)
         out[: w.n_window] = values
         out.setflags(write=False)
         return out
 
     time = w.start + np.arange(w.n_out) / w.fs
     time.setflags(write=False)
-    inside = {}
-    if case.building is not None:
-        through = building_signals(case, velocity, w.fs, int(np.ceil(BUILDING_RINGING * w.fs)))
-        inside = {
-            "floor_velocity": padded(through.floor_velocity),
-            "floor_acceleration": padded(through.floor_acceleration),
-            "room_pressure_A": padded(through.room_pressure_a),
-            "room_level_A": _level_padded(through.room_level_a, w.n_out),
-        }
+    parts = {"velocity": velocity, "acceleration": acceleration, "static": static}
+    parts["dynamic"] = dynamic_part
+    if case.building is not None:  # the floor's and the room's records
+        parts.update(building_records(case, velocity, w.fs, int(np.ceil(BUILDING_RINGING * w.fs))))
+    _check_signal(case, w, time, **parts)
+    silence = {"room_level_A": LEVEL_FLOOR}  # a level's silence is not 0 dB
+    records = {name: padded(values, silence.get(name, 0.0)) for name, values in parts.items()}
     return PassageSignal(
         time=time,
-        velocity=padded(velocity),
-        acceleration=padded(acceleration),
-        static=padded(static),
-        dynamic=padded(dynamic_part),
         start=w.start,
         end=w.end,
         first_axle=0.0,
@@ -494,16 +513,8 @@ def _passage(signal: SignalCase) -> PassageSignal:
         distance=case.distance[0],
         speed=case.speed,
         settings=_settings(case, w, f_source, n_fft, gains),
-        **inside,
+        **records,
     )
-
-
-def _level_padded(level: np.ndarray, n_out: int) -> np.ndarray:
-    """A level record extended to ``n_out`` samples with silence (LEVEL_FLOOR), read-only."""
-    out = np.full(n_out, LEVEL_FLOOR)
-    out[: level.size] = level
-    out.setflags(write=False)
-    return out
 
 
 def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) -> dict:
@@ -526,6 +537,7 @@ def _settings(case: Case, w: _Windows, f_source: np.ndarray, n_fft: int, gains) 
         "fine_line_spacing": w.fs / n_fft,
         "f_max": w.f_top,
         "points_per_band": case.grid.points_per_band,
+        "refinement": case.refinement,
         "dynamic_band_gains": tuple(float(g) for g in gains),
     }
 

@@ -12,15 +12,18 @@ from __future__ import annotations
 import numpy as np
 
 from ..base.memo import memoize
+from ..base.numerics import NUMERICS, WavenumberQuadrature
 from ..base.validate import as_frequencies, as_real_array, check_positive
-from ..base.wavenumber import (
-    DEFAULT_QUADRATURE,
-    FREQUENCY_CHUNK,
-    STATIC_QUADRATURE,
-    WavenumberQuadrature,
-)
 from .support import Support, SupportKind, track_support
 from .track import ReducedTrack, Track, chain_response
+
+#: Frequencies evaluated together, to bound the memory of the (frequency × node) arrays.
+FREQUENCY_CHUNK = 32
+#: The default quadratures of the functions below (:data:`railvib.base.numerics.NUMERICS`):
+#: K_T's that resolves a weakly damped support too (``explicit_track``; the engine takes the
+#: coarser ``track`` for a track on a soil, damped by radiation), and the static H_kT's.
+DEFAULT_QUADRATURE = NUMERICS.explicit_track
+STATIC_QUADRATURE = NUMERICS.static_track
 
 
 def resolve_support(track: Track, soil: object, support: SupportKind) -> Support:
@@ -100,7 +103,7 @@ def track_compliance(
     return _track_compliance(track, soil, as_frequencies(f), support, quadrature)
 
 
-@memoize()
+@memoize(kind="track_compliance")  # a string key: the scenario tables hold it
 def _track_compliance(
     track: Track,
     soil: object,

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..base.finite import NonFiniteResult
 from ..base.validate import ArgumentError
 from ..engine.case import check_seed, prediction_case
 from ..engine.options import MAX_DISTANCES, OPTION
@@ -104,9 +105,11 @@ def _add_predict_parser(commands) -> None:
     predict.add_argument(
         "--points-per-band",
         type=integer,
-        default=16,
-        help="frequency points per band, in [1, 4096] (default 16; fewer is faster, coarser)",
+        default=None,
+        help="frequency points per band, in [1, 4096] (default 16 x the refinement; fewer is "
+        "faster, coarser)",
     )
+    add_option(predict, "refinement")
     add_option(predict, "unevenness")
     add_option(predict, "building")
     add_option(predict, "storey")
@@ -186,6 +189,9 @@ def main(argv: list[str] | None = None) -> int:
     except ArgumentError as error:
         print(f"railvib: error: {_option_message(error, args)}", file=sys.stderr)
         return 2
+    except NonFiniteResult as error:  # a numerical failure, not the user's input
+        print(f"railvib: error: {error}", file=sys.stderr)
+        return 1
     except ValueError as error:
         print(f"railvib: error: {error}", file=sys.stderr)
         return 2
@@ -235,8 +241,11 @@ def _predict(args: argparse.Namespace) -> int:
             "scenario": scenario,
             "speed": speed,
             "distance": np.array(distances, dtype=float),
-            "grid": BandGrid(points_per_band=args.points_per_band),
+            "grid": None
+            if args.points_per_band is None
+            else BandGrid(points_per_band=args.points_per_band),
             **case_options(args, ("stiffness_scatter", "method", "realisations", "seed")),
+            **case_options(args, ("refinement",)),
             **case_options(args, ("support", "pulse_filter", "building", "storey")),
             **_excitation_options(args),
         }

@@ -18,10 +18,11 @@ from __future__ import annotations
 import inspect
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ...base.finite import check_fields
 from ...base.validate import check_int
 from ...engine.building import resolve_building
 from ...engine.case import signal_case
@@ -201,21 +202,32 @@ def passage_assessment(
         "guide_values": {p: vars(din.guide(din_table, area, p)) for p in ("day", "night")},
         "judged_on": _judged_on(signal_arguments) if inside else FREE_FIELD,
     }
-    return PassageAssessment(
-        seeds=np.array(seed_list),
-        kb_fmax=per_seed["kb"],
-        vdb_max=per_seed["vdb"],
-        v_w_max=per_seed["vw"],
-        vdv=per_seed["vdv"],
-        kb_fti=per_seed["cycles"],
-        statistics=statistics,
-        verdicts=verdicts,
-        median_seed=seed_list[median_index],
-        time=np.asarray(first.time),
-        kb_f_median=kb[median_index],
-        settings=settings,
-        judged_on=settings["judged_on"],
+    return _checked(
+        PassageAssessment(
+            seeds=np.array(seed_list),
+            kb_fmax=per_seed["kb"],
+            vdb_max=per_seed["vdb"],
+            v_w_max=per_seed["vw"],
+            vdv=per_seed["vdv"],
+            kb_fti=per_seed["cycles"],
+            statistics=statistics,
+            verdicts=verdicts,
+            median_seed=seed_list[median_index],
+            time=np.asarray(first.time),
+            kb_f_median=kb[median_index],
+            settings=settings,
+            judged_on=settings["judged_on"],
+        ),
+        seed_list,
     )
+
+
+def _checked(assessment: PassageAssessment, seeds: list) -> PassageAssessment:
+    """``assessment``, unless a number in it is NaN or inf (the signals were checked when
+    made): then :class:`railvib.NonFiniteResult` naming the field, the seeds and the passage."""
+    what = f"the assessment of seeds {seeds} of the passage {assessment.settings['signal']}"
+    check_fields("PassageAssessment", replace(assessment, settings=None), case=what)
+    return assessment
 
 
 def _per_seed(records: np.ndarray, fs: float, criteria: dict) -> tuple[dict, np.ndarray]:

@@ -13,7 +13,8 @@ the same methods: ``surface_compliance(xi, f)`` (H_zz, m³/N), ``point_load_tran
 ``winkler_fit(width, wavenumber, f_range=(2, 80))`` ((k_W N/m², c_W N·s/m²)); LayeredSoil also
 ``fundamental_mode_velocity(f)``, ``equivalent_velocity(f)`` and
 ``dispersion_approximation(r, f)`` (Fig. A1). Every method takes an optional keyword
-``quadrature=Quadrature(...)`` (numerical settings; :meth:`Quadrature.refined` halves all steps).
+``quadrature=Quadrature(...)`` (numerical settings, declared with all others in
+:mod:`railvib.base.numerics`; :meth:`Quadrature.refined` divides all steps by its factor).
 
 Methods and reached accuracy
 ----------------------------
@@ -30,7 +31,8 @@ Methods and reached accuracy
   [0.8 ω/v_P,max, 2.2 ω/v_S,min]: below it the remainder is a Chebyshev interpolant in ξ²
   (24 values), above it an 8-point Lagrange interpolant on a 1 % grid; against evaluating
   every node, 1e-10 (tests/test_soil.py). Relative change under refinement (steps halved,
-  cut-off doubled) below 1e-5, median 1e-9 (3–50 m, 1–250 Hz). Boussinesq limit,
+  cut-off doubled) below 1e-5, median 2e-7 (3–50 m, 1–250 Hz, site W and a 200 m/s
+  half-space, the settings of :data:`railvib.base.numerics.NUMERICS`). Boussinesq limit,
   v_R/v_S = 0.9325 and r^−½ decay are tested. D = 0 works for a half-space (algebraic
   convergence at the branch points, ~1e-4); a layered soil needs D ≥ 0.001 in every medium.
 - H_SS: closed-form strip integrals of those parts plus product integration of the remainder
@@ -83,17 +85,14 @@ Where the model and the paper's words differ
   5: a velocity alone cannot carry the amplification of the slow fundamental mode there.
 """
 
+from ...base.numerics import GRID_QUADRATURE, NUMERICS, GridQuadrature, Quadrature
 from ._cache import TransferCache, transfer_cache
-from ._grid import (
-    GRID_QUADRATURE,
-    GridQuadrature,
-    PointLoadIntegrals,
-    point_load_grid,
-    point_load_integrals,
-)
+from ._grid import PointLoadIntegrals, point_load_grid, point_load_integrals
 from ._points import point_transfer_table
-from ._settings import DEFAULT_QUADRATURE, Quadrature
 from ._soils import HalfSpace, Layer, LayeredSoil
+
+#: The soil's default numerical settings (:data:`railvib.base.numerics.NUMERICS`'s ``soil``).
+DEFAULT_QUADRATURE = NUMERICS.soil
 
 __all__ = [
     "DEFAULT_QUADRATURE",

@@ -8,6 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ...base.numerics import NUMERICS, Quadrature
 from ...base.validate import (
     ArgumentError,
     as_frequencies,
@@ -19,19 +20,12 @@ from ...base.validate import (
 from ._cache import cache_key, transfer_cache
 from ._dispersion import fundamental_wavenumber
 from ._halfspace import halfspace_compliance, rayleigh_pole
-from ._hankel import point_load_table, remainder_integrands, snapped_radius
+from ._hankel import cached_integrands, point_load_table, snapped_radius
 from ._layered import layered_compliance
 from ._materials import _MaterialProperties, _validate_medium
 from ._media import Medium, gamma_from_poisson, rayleigh_velocity_ratio
-from ._settings import DEFAULT_QUADRATURE, Quadrature
 from ._spectral import SpectralModel, slice_medium
-from ._strip import (
-    interpolate_table,
-    sharp_pole_strip,
-    stencil_rows,
-    strip_table,
-    table_nodes,
-)
+from ._strip import interpolate_table, sharp_pole_strip, stencil_rows, strip_table, table_nodes
 
 _MIN_QUADRATURE_DAMPING = 1e-3
 _FLAT_CHUNK = 200_000
@@ -55,7 +49,7 @@ def _unique(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _settings(quadrature: Quadrature | None) -> Quadrature:
     if quadrature is None:
-        return DEFAULT_QUADRATURE
+        return NUMERICS.soil
     if not isinstance(quadrature, Quadrature):
         raise ValueError(f"quadrature must be a Quadrature, got {type(quadrature).__name__}")
     return quadrature
@@ -124,7 +118,7 @@ class _SoilMethods:
         The integral is evaluated as described in :mod:`railvib.physics.soil` (closed-form static,
         asymptotic and — for a half-space — Rayleigh-pole parts; trapezoidal rule on a mapped
         grid for the remainder). Accuracy with the default quadrature: relative change below
-        1e-5 (median 1e-9) when all steps are halved and the cut-off doubled, for
+        1e-5 (median 2e-7) when all steps are halved and the cut-off doubled, for
         r = 3–50 m, f = 1–250 Hz, D = 2.5 %. Results are cached per soil, distance set and
         frequency set (:data:`railvib.physics.soil.transfer_cache`). A layered soil needs a damping
         of at least 0.001 in every medium (its mode poles are resolved on the real axis); a
@@ -166,10 +160,7 @@ class _SoilMethods:
         def compute() -> np.ndarray:
             model = self._spectral_model(2.0 * np.pi * f)
             radius = snapped_radius(float(np.max(r)))
-            integrands = transfer_cache.get_or_compute(
-                cache_key("point_integrands", self, settings, radius, f),
-                lambda: remainder_integrands(model, settings, radius),
-            )
+            integrands = cached_integrands(self, model, settings, radius, f)
             return point_load_table(model, r, settings, integrands)
 
         key = cache_key("point_load", self, settings, r, f)
@@ -236,8 +227,9 @@ class _SoilMethods:
         the displacement averaged over the strip per force per length of a load
         exp(iξ_y y) uniform across the strip. Closed-form parts exact, the remainder by product
         integration, tabulated in ξ_y and interpolated (cubic in ln ξ_y) when many wavenumbers
-        are asked for; quadrature error about 1e-7, interpolation error below 3e-4 of |H_SS|
-        (see :mod:`railvib.physics.soil`). Cached per soil, width and input arrays.
+        are asked for; quadrature error up to 2e-4 at a mode peak, interpolation error below
+        3e-4 of |H_SS| (see :mod:`railvib.physics.soil`). Cached per soil, width and input
+        arrays.
 
         Parameters
         ----------
@@ -404,14 +396,22 @@ class _SoilMethods:
         f_range: tuple[float, float] = (2.0, 80.0),
         quadrature: Quadrature | None = None,
     ) -> tuple[float, float]:
-        """:meth:`winkler_fit` of arguments known to be in range (the engine's kernel)."""
+        """:meth:`winkler_fit` of checked arguments (the engine's kernel), cached under a string
+        key: the scenario tables hold it (every prediction on the soil needs it)."""
         low, high = f_range
-        static = self._strip_stiffness(wavenumber, 0.0, width, quadrature)
-        f = np.linspace(low, high, _WINKLER_POINTS)
-        dynamic = self._strip_stiffness(wavenumber, f, width, quadrature)
-        omega = 2.0 * np.pi * f
-        damping = float(np.sum(omega * dynamic.imag) / np.sum(omega**2))
-        return float(static.real), damping
+        settings = _settings(quadrature)
+
+        def compute() -> np.ndarray:
+            static = self._strip_stiffness(wavenumber, 0.0, width, settings)
+            f = np.linspace(low, high, _WINKLER_POINTS)
+            dynamic = self._strip_stiffness(wavenumber, f, width, settings)
+            omega = 2.0 * np.pi * f
+            damping = float(np.sum(omega * dynamic.imag) / np.sum(omega**2))
+            return np.array([float(static.real), damping])
+
+        key = cache_key("winkler_fit", self, settings, float(width), float(wavenumber), low, high)
+        stiffness, damping = transfer_cache.get_or_compute(key, compute)
+        return float(stiffness), float(damping)
 
 
 def _frequency_range(f_range: object) -> tuple[float, float]:

@@ -28,8 +28,11 @@ Method
    evaluates below 0.8 ω/v_P,max comes from a Chebyshev interpolant in ξ², 4e-16); its columns
    are cached per soil and frequency, so the track model's tables, the ξ_y = 0 table and the
    Winkler fit evaluate the layered kernel once per frequency. Quadrature error: about 1e-7
-   against independent adaptive quadrature of H_zz, about 2e-5 as the change when all steps
-   are halved (test bound 1e-4; tests/test_soil_strip.py).
+   against independent adaptive quadrature of H_zz; as the change when all steps are halved,
+   up to 2e-4 at a mode's peak of a layered soil (site W, 150 Hz, 3 points per damping width;
+   1e-5 with 6) and 1e-4 on a half-space (test bound 3e-4; tests/test_soil_strip.py). The
+   track's K_T integrates it over ξ: the band values stay within 1e-5 of the converged ones
+   (the contract, :mod:`railvib.base.numerics`).
 3. When more wavenumbers are asked for than a table has points, the remainder plus the smooth
    closed-form parts are tabulated on a geometric ξ_y grid covering the requested range
    (widened to whole decades): relative step D/6 in the pole band (a layered soil's modes make
@@ -45,9 +48,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
+from ...base.numerics import Quadrature
 from ._cache import cache_key, transfer_cache
 from ._kernels import strip_kernels, strip_pole_kernel, strip_pole_kernel_2
-from ._settings import Quadrature
 from ._spectral import SpectralModel, tabulate_remainder
 
 _PAIR_CHUNK = 400_000
@@ -372,12 +375,19 @@ def remainder_values(model: SpectralModel, nodes: np.ndarray, limits: np.ndarray
         return values
     prefix = cache_key("strip_remainder", model.identity, upper)
     keys = [f"{prefix}-{w!r}-{limit!r}" for w, limit in zip(model.omega, limits, strict=True)]
-    missing = np.array([j for j, key in enumerate(keys) if key not in transfer_cache], dtype=int)
-    computed = _remainder_columns(model, upper, limits, missing) if missing.size else None
-    position = {int(j): k for k, j in enumerate(missing)}
-    for j, key in enumerate(keys):
-        column = computed[:, position[j]] if j in position else None
-        values[split:, j] = transfer_cache.get_or_compute(key, lambda c=column: c)
+    # the cached columns are read before anything is stored: storing the new ones may evict
+    # old ones from the bounded cache (a column found by a membership test and read after the
+    # new ones were stored could be gone by then)
+    held = [transfer_cache.get(key) for key in keys]
+    missing = np.array([j for j, column in enumerate(held) if column is None], dtype=int)
+    for j, column in enumerate(held):
+        if column is not None:
+            values[split:, j] = column
+    if missing.size:
+        computed = _remainder_columns(model, upper, limits, missing)
+        values[split:, missing] = computed
+        for k, j in enumerate(missing):
+            transfer_cache.get_or_compute(keys[j], lambda c=computed[:, k]: c)  # stored as a copy
     return values
 
 
