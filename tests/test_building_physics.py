@@ -334,7 +334,14 @@ def test_the_footing_numerics_are_converged(monkeypatch, setting, refined, toler
     from railvib.base.numerics import NUMERICS
 
     grid, base = _band_levels(SMALL, SOFT)
-    monkeypatch.setattr(foundation, "MAX_CELLS", 4000)
+    if setting == "footing_cells_per_wavelength":  # the cap lifted as far as the bands need
+        footprint = foundation.foundation_lattice(SMALL.plan, SMALL.foundation)
+        monkeypatch.setattr(foundation, "MAX_CELLS", 10**9)
+        above = np.array([1.25 * top * 2.0 ** (1.0 / 6.0)])  # the top band's edge and more
+        (level,) = foundation._levels(footprint, SOFT, above, refined)
+        monkeypatch.setattr(foundation, "MAX_CELLS", footprint.lattice.cells * 4 ** int(level))
+    else:
+        monkeypatch.setattr(foundation, "MAX_CELLS", 4000)
     _, fine = _band_levels(SMALL, SOFT, dataclasses.replace(NUMERICS, **{setting: refined}))
     keep = grid.nominal <= top
     changed = False
