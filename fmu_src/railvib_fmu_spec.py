@@ -606,8 +606,8 @@ def check_start_values(given: dict[str, tuple[str, object]]) -> dict[str, object
 
         option, name = given["building"]
         storey_option, storey = given.get("storey", ("storey", PARAMETER["storey"].start))
-        _checked(option, "building", lambda: resolve_building(name or None, 1))
-        _checked(storey_option, "storey", lambda: resolve_building(name or None, storey))
+        building, _ = _checked(option, "building", lambda: resolve_building(name or None, 1))
+        _checked(storey_option, "storey", lambda: resolve_building(building, storey))
     return values
 
 
