@@ -13,6 +13,14 @@ g(λ) = ∫₀^∞ (1 − cos λu)/u² k(u) du with g'' = ∫₀^∞ cos(λu) k(
 with IK₀(x) = ∫₀^x K₀(t) dt and Q(x) = 1 − x K₁(x). Where the forms cancel (small arguments)
 series are used: Q(x) = −(x²/2)(L − ½) − (x⁴/16)(L − 5/4), L = ln(x/2) + γ_E (x < 5e-3,
 error < 1e-13), and the Taylor series of ψ, ψ' (|w| < 0.05, error < 1e-14).
+
+S, G₃ and G₅ depend on η alone, not on the soil: :func:`strip_kernels` interpolates them from
+one table of these formulas (their logarithms, cubic Lagrange in ln η on a step of 1/512,
+η in [1e-9, 1e6]; within 5e-11 of the formulas, about their own rounding where their terms
+cancel; tests/test_soil_strip.py),
+built once per process and held in railvib's one cache; outside the table it evaluates them.
+The special functions (IK₀ above all) cost about 20 times the interpolation, and a new soil's
+strip tables ask for them at some 650 000 arguments.
 """
 
 from __future__ import annotations
@@ -20,8 +28,13 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
+from ._cache import cache_key, transfer_cache
+
 _SERIES_Q = 5e-3
 _SERIES_PSI = 0.05
+#: The table of S, G₃, G₅ (:func:`strip_kernels`): its range of ln η and its step.
+KERNEL_TABLE_RANGE = (np.log(1e-9), np.log(1e6))
+KERNEL_TABLE_STEP = 1.0 / 512.0
 
 
 def complex_expm1(z: np.ndarray) -> np.ndarray:
@@ -49,7 +62,70 @@ def _integral_k0(x: np.ndarray) -> np.ndarray:
 
 
 def strip_kernels(eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(S, G₃, G₅)(η) for η > 0, sharing the special-function values."""
+    """(S, G₃, G₅)(η) for η > 0: interpolated from :func:`kernel_table` inside its range
+    (relative error below 5e-11), evaluated (:func:`evaluate_strip_kernels`) outside it."""
+    eta = np.asarray(eta, dtype=float)
+    start, stop = KERNEL_TABLE_RANGE
+    position = (np.log(eta) - start) * (1.0 / KERNEL_TABLE_STEP)
+    table = kernel_table()
+    # the stencil of 4 nodes index − 1 … index + 2 around each point
+    inside = (position >= 1.0) & (position < table.shape[2] - 3)
+    if not np.all(inside):
+        result = np.empty((3,) + eta.shape)
+        if np.any(inside):
+            result[:, inside] = _interpolated(position[inside], table)
+        result[:, ~inside] = evaluate_strip_kernels(eta[~inside])
+        return result[0], result[1], result[2]
+    result = _interpolated(position, table)
+    return result[0], result[1], result[2]
+
+
+def kernel_table() -> np.ndarray:
+    """The cubic pieces of ln (S, G₃, G₅) in ln η, shape (3, 4, n): on [t_i, t_i + step],
+    t_i = KERNEL_TABLE_RANGE[0] + i · step, the Lagrange polynomial through the nodes
+    i − 1 … i + 2 is Σ_k table[:, k, i] x^k, x = (ln η − t_i)/step; from the closed forms
+    (:func:`evaluate_strip_kernels`), built once and held in the one cache."""
+    start, stop = KERNEL_TABLE_RANGE
+    key = cache_key("strip_kernel_table", start, stop, KERNEL_TABLE_STEP)
+
+    def compute() -> np.ndarray:
+        count = int(np.ceil((stop - start) / KERNEL_TABLE_STEP)) + 1
+        eta = np.exp(start + KERNEL_TABLE_STEP * np.arange(count))
+        f = np.log(np.stack(evaluate_strip_kernels(eta)))
+        before, here, after, next_after = (np.roll(f, 1 - k, axis=1) for k in range(4))
+        return np.stack(
+            (
+                here,
+                after - before / 3.0 - here / 2.0 - next_after / 6.0,
+                0.5 * (before + after) - here,
+                (next_after - before) / 6.0 + 0.5 * (here - after),
+            ),
+            axis=1,
+        )  # the pieces next to the table's ends (wrapped by roll) are never used
+
+    return transfer_cache.get_or_compute(key, compute, copy=False)
+
+
+def _interpolated(position: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """exp of the cubic pieces ``table`` (3, 4, n) at the fractional node numbers ``position``
+    (1 ≤ position < n − 3), shape (3, …)."""
+    index = position.astype(np.intp)
+    x = position - index
+    result = np.empty((3,) + position.shape)
+    for j, (c0, c1, c2, c3) in enumerate(table):
+        value = c3.take(index)
+        value *= x
+        value += c2.take(index)
+        value *= x
+        value += c1.take(index)
+        value *= x
+        value += c0.take(index)
+        result[j] = value
+    return np.exp(result, out=result)
+
+
+def evaluate_strip_kernels(eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(S, G₃, G₅)(η) for η > 0 from the closed forms, sharing the special-function values."""
     eta = np.asarray(eta, dtype=float)
     x = 2.0 * eta
     integral = _integral_k0(x)
