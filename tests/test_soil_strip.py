@@ -230,16 +230,20 @@ def test_strip_columns_evicted_by_a_later_call_are_recomputed(monkeypatch):
 
 
 def test_tabulated_strip_kernels_equal_their_closed_forms():
-    """S, G3, G5 interpolated from their table (ln eta, step 1/512) are within 5e-11 of the
+    """S, G3, G5 interpolated from their table (ln eta, step 1/512) are within 2e-10 of the
     closed forms at arguments between the table's nodes, across and beyond its range (where
-    the closed forms are evaluated), for scalars and arrays alike."""
+    the closed forms are evaluated), for scalars and arrays alike; within 3e-11 from eta = 0.01
+    up (below it the closed forms' own terms cancel)."""
     from railvib.physics.soil._kernels import evaluate_strip_kernels, strip_kernels
 
     rng = np.random.default_rng(7)
     eta = np.exp(rng.uniform(np.log(1e-11), np.log(1e8), 200_000)).reshape(400, 500)
+    away = eta >= 0.01
     for tabulated, direct in zip(strip_kernels(eta), evaluate_strip_kernels(eta), strict=True):
         assert tabulated.shape == eta.shape
-        assert np.max(np.abs(tabulated / direct - 1.0)) < 5e-11
+        error = np.abs(tabulated / direct - 1.0)
+        assert np.max(error) < 2e-10
+        assert np.max(error[away]) < 3e-11
     scalar = strip_kernels(np.float64(2.0))
     assert all(np.ndim(v) == 0 for v in scalar)
     assert np.allclose(scalar, evaluate_strip_kernels(2.0), rtol=1e-10, atol=0.0)

@@ -16,8 +16,9 @@ error < 1e-13), and the Taylor series of ψ, ψ' (|w| < 0.05, error < 1e-14).
 
 S, G₃ and G₅ depend on η alone, not on the soil: :func:`strip_kernels` interpolates them from
 one table of these formulas (their logarithms, cubic Lagrange in ln η on a step of 1/512,
-η in [1e-9, 1e6]; within 5e-11 of the formulas, about their own rounding where their terms
-cancel; tests/test_soil_strip.py),
+η in [1e-9, 1e6]; within 3e-11 of the formulas for η ≥ 0.01, within 2e-10 below, where
+the formulas' own terms cancel (G₅ most, near the switch of Q to its series at 2η = 5e-3);
+tests/test_soil_strip.py),
 built once per process and held in railvib's one cache; outside the table it evaluates them.
 The special functions (IK₀ above all) cost about 20 times the interpolation, and a new soil's
 strip tables ask for them at some 650 000 arguments.
@@ -63,7 +64,7 @@ def _integral_k0(x: np.ndarray) -> np.ndarray:
 
 def strip_kernels(eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(S, G₃, G₅)(η) for η > 0: interpolated from :func:`kernel_table` inside its range
-    (relative error below 5e-11), evaluated (:func:`evaluate_strip_kernels`) outside it."""
+    (relative error below 2e-10), evaluated (:func:`evaluate_strip_kernels`) outside it."""
     eta = np.asarray(eta, dtype=float)
     start, stop = KERNEL_TABLE_RANGE
     position = (np.log(eta) - start) * (1.0 / KERNEL_TABLE_STEP)
