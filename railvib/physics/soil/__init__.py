@@ -28,9 +28,9 @@ Methods and reached accuracy
 - H_S: static, asymptotic and (half-space) Rayleigh-pole parts in closed form, the remainder by
   the trapezoidal rule on one mapped wavenumber grid for all (r, f) and a J₀ matrix product
   (:mod:`._hankel`). A layered soil's H_zz is evaluated only in each frequency's pole window
-  [0.8 ω/v_P,max, 2.2 ω/v_S,min]: below it the remainder is a Chebyshev interpolant in ξ²
-  (24 values), above it an 8-point Lagrange interpolant on a 1 % grid; against evaluating
-  every node, 1e-10 (tests/test_soil.py). Relative change under refinement (steps halved,
+  [0.8 ω/v_P,max, 2.4 ω/v_S,min]: below it the remainder is a Chebyshev interpolant in ξ²
+  (24 values), above it a 10-point Lagrange interpolant on a 3 % grid; against evaluating
+  every node, 5e-10 (tests/test_soil.py). Relative change under refinement (steps halved,
   cut-off doubled) below 1e-5, median 2e-7 (3–50 m, 1–250 Hz, site W and a 200 m/s
   half-space, the settings of :data:`railvib.base.numerics.NUMERICS`). Boussinesq limit,
   v_R/v_S = 0.9325 and r^−½ decay are tested. D = 0 works for a half-space (algebraic

@@ -19,8 +19,8 @@ Method
    algebraically (about ε^1.5; D = 0 reaches 1e-4). The remainder is tapered off smoothly
    (C^∞ window) between ½ and 1 of ξ_max(ω) = max(12 ω/v_S,min, 20/h_top). For a layered
    soil H_zz is evaluated only at the nodes of each frequency's pole window
-   [0.8 ω/v_P,max, 2.2 ω/v_S,min]; above it the remainder is interpolated from a 1 % grid,
-   below it by Chebyshev polynomials in ξ² (:data:`POINT_SMOOTHING`; 1e-10 of H_S).
+   [0.8 ω/v_P,max, 2.4 ω/v_S,min]; above it the remainder is interpolated from a 3 % grid,
+   below it by Chebyshev polynomials in ξ² (:data:`POINT_SMOOTHING`; 5e-10 of H_S).
 3. With one grid, the integral for all distances and frequencies is one product
    J₀(r ξᵀ) · (weights · ξ · remainder): no loop over (r, f) pairs. The second factor does not
    depend on the distances and is cached per soil, frequencies and grid: a table for another
@@ -86,13 +86,14 @@ def snapped_radius(r_max: float) -> float:
     return float(2.0 ** (np.ceil(2.0 * np.log2(r_max) - 1e-9) / 2.0))
 
 
-#: Interpolation of the remainder outside each frequency's pole window: above it 8-point
-#: Lagrange in ln ξ on a 1 % grid, below 0.8 ω/v_P,max Chebyshev in ξ² (24 points). H_S
-#: changes by at most 1e-10 (median 1e-14) against evaluating the remainder at every node,
-#: site W and a 3 m layer, 3–64 m, 0.3–282 Hz (tests/test_soil.py), with 4 times fewer
-#: evaluations of a layered soil's H_zz.
-POINT_SMOOTHING = Smoothing(step=0.01, points=8, low_points=24, smooth_below=False)
-#: Where the interpolation's geometric 1 % grid starts, in multiples of the grid's centre ξ_c:
+#: Interpolation of the remainder outside each frequency's pole window: above it 10-point
+#: Lagrange in ln ξ on a 3 % grid, below 0.8 ω/v_P,max Chebyshev in ξ² (24 points). H_S
+#: changes by at most 5e-10 against evaluating the remainder at every node, site W and a 3 m
+#: layer, 3–64 m, 0.3–282 Hz (tests/test_soil.py; 1e-11 with 8 points on a 1 % grid, which
+#: evaluates H_zz at a fifth more pairs), with 4 times fewer evaluations of a layered soil's
+#: H_zz.
+POINT_SMOOTHING = Smoothing(step=0.03, points=10, low_points=24, smooth_below=False)
+#: Where the interpolation's geometric grid starts, in multiples of the grid's centre ξ_c:
 #: its nodes are placed from there. Nothing below the window is interpolated from it
 #: (``smooth_below=False``: every node there is evaluated).
 DIRECT_BELOW = 4.0
