@@ -82,23 +82,31 @@ class _Waves(NamedTuple):
     xi: np.ndarray
     nu_p: np.ndarray
     nu_s: np.ndarray
-    delta: np.ndarray
+    delta: np.ndarray | None  # a layer's only
     modulus: np.ndarray
     shear_term: np.ndarray  # G* (2ξ² − s)
     p_column: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
-    s_column: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    s_column: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None  # a layer's only
     regular_column: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
-def _waves(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> _Waves:
+def _waves(
+    xi: np.ndarray,
+    omega: np.ndarray,
+    medium: Medium,
+    nu_s: np.ndarray | None = None,
+    layer: bool = True,
+) -> _Waves:
+    """The waves of ``medium`` at the pairs (ξ, ω); ``nu_s`` its ν_S there if known already;
+    without ``layer`` (a half-space) the S column and δ, which only a layer needs, are None."""
     s = medium.shear_wavenumber_squared(omega)
     gamma = np.asarray(medium.gamma, dtype=float)
     modulus = medium.complex_modulus
     xi2 = xi * xi
     nu_p = vertical_wavenumber(xi2, gamma * s)
-    nu_s = vertical_wavenumber(xi2, s)
+    nu_s = vertical_wavenumber(xi2, s) if nu_s is None else nu_s
     nu_sum = nu_p + nu_s
-    delta = s * (1.0 - gamma) / nu_sum
+    delta = s * (1.0 - gamma) / nu_sum if layer else None
     ratio = nu_sum * (1.0 / (1.0 - gamma))
     shear_term = modulus * (2.0 * xi2 - s)
     bending = (-2.0 * modulus) * xi  # −2G*ξ
@@ -106,7 +114,7 @@ def _waves(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> _Waves:
     p_inverse, s_inverse = 1.0 / (xi + nu_p), 1.0 / (xi + nu_s)
     ratio_g = modulus * ratio
     p_column = (xi, -nu_p, bending * nu_p, shear_term)
-    s_column = (-nu_s, xi, shear_term, bending * nu_s)
+    s_column = (-nu_s, xi, shear_term, bending * nu_s) if layer else None
     regular_column = (
         ratio * s_inverse,
         (gamma * ratio) * p_inverse,
@@ -166,13 +174,16 @@ def _negative_product_with_inverse(t: tuple, u: tuple, factor: float = 1.0) -> M
 def halfspace_stiffness(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> Mat2:
     """2×2 surface stiffness of a half-space, N/m³ (scaled variables): −T U⁻¹ of the two
     downgoing columns at the surface."""
-    waves = _waves(xi, omega, medium)
+    waves = _waves(xi, omega, medium, layer=False)
     p, r = waves.p_column, waves.regular_column
     return _negative_product_with_inverse((p[2], r[2], p[3], r[3]), (p[0], r[0], p[1], r[1]))
 
 
-def layer_stiffness_blocks(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> tuple[Mat2, Mat2]:
-    """Symmetric and antisymmetric blocks (K_s, K_a) of a layer's 4×4 stiffness, N/m³.
+def layer_stiffness_blocks(
+    xi: np.ndarray, omega: np.ndarray, medium: Medium, nu_s: np.ndarray | None = None
+) -> tuple[Mat2, Mat2]:
+    """Symmetric and antisymmetric blocks (K_s, K_a) of a layer's 4×4 stiffness, N/m³
+    (``nu_s``: the layer's ν_S at the pairs, if known already).
 
     K = [[K_s, K_a M], [M K_a, M K_s M]] relates the nodal forces (top, bottom) to the
     displacements (top, bottom); M = diag(1, −1). With the mirrored bottom values
@@ -182,7 +193,7 @@ def layer_stiffness_blocks(xi: np.ndarray, omega: np.ndarray, medium: Medium) ->
     E = e^{−ν_P h} and the divided difference D of the columns at depth h, each entry of these
     sums is p_i (1 ± E) or A_i = r_i (1 + E) + D s_i, B_i = r_i (1 − E) − D s_i.
     """
-    waves = _waves(xi, omega, medium)
+    waves = _waves(xi, omega, medium, nu_s)
     decay = np.exp(-waves.nu_p * medium.thickness)
     difference = _exp_difference(waves, medium.thickness, decay)
     p, s, r = waves.p_column, waves.s_column, waves.regular_column
@@ -203,12 +214,18 @@ def layer_stiffness_blocks(xi: np.ndarray, omega: np.ndarray, medium: Medium) ->
 
 
 def layered_stiffness(
-    xi: np.ndarray, omega: np.ndarray, layers: Sequence[Medium], halfspace: Medium
+    xi: np.ndarray,
+    omega: np.ndarray,
+    layers: Sequence[Medium],
+    halfspace: Medium,
+    top_nu_s: np.ndarray | None = None,
 ) -> Mat2:
-    """2×2 surface stiffness of layers (top first) over a half-space, N/m³."""
+    """2×2 surface stiffness of layers (top first) over a half-space, N/m³ (``top_nu_s``: the
+    top layer's ν_S at the pairs, if known already)."""
     stiffness = halfspace_stiffness(xi, omega, halfspace)
-    for layer in reversed(layers):
-        symmetric, antisymmetric = layer_stiffness_blocks(xi, omega, layer)
+    for number in reversed(range(len(layers))):
+        known = top_nu_s if number == 0 else None
+        symmetric, antisymmetric = layer_stiffness_blocks(xi, omega, layers[number], known)
         coupling = (symmetric + stiffness.mirrored()).inverse()
         stiffness = symmetric - antisymmetric.matmul(coupling).matmul(antisymmetric)
     return stiffness
@@ -235,18 +252,21 @@ def layered_compliance(
 def _block_compliance(xi, omega, layers, halfspace) -> np.ndarray:
     """:func:`layered_compliance` of 1-D pairs (a block of them)."""
     top = layers[0]
-    decay = vertical_wavenumber(xi * xi, top.shear_wavenumber_squared(omega)).real
-    decoupled = decay * top.thickness > _DECOUPLED
+    # the top layer's ν_S decides and is then reused by its stiffness (one square root less)
+    nu_s = vertical_wavenumber(xi * xi, top.shear_wavenumber_squared(omega))
+    decoupled = nu_s.real * top.thickness > _DECOUPLED
     if not np.any(decoupled):
-        return _stack_compliance(xi, omega, layers, halfspace)
+        return _stack_compliance(xi, omega, layers, halfspace, nu_s)
     if np.all(decoupled):
         return halfspace_compliance(xi, omega, top)
     result = np.empty(xi.shape, dtype=complex)
     result[decoupled] = halfspace_compliance(xi[decoupled], omega[decoupled], top)
     coupled = ~decoupled
-    result[coupled] = _stack_compliance(xi[coupled], omega[coupled], layers, halfspace)
+    result[coupled] = _stack_compliance(
+        xi[coupled], omega[coupled], layers, halfspace, nu_s[coupled]
+    )
     return result
 
 
-def _stack_compliance(xi, omega, layers, halfspace) -> np.ndarray:
-    return layered_stiffness(xi, omega, layers, halfspace).zz_of_inverse()
+def _stack_compliance(xi, omega, layers, halfspace, top_nu_s=None) -> np.ndarray:
+    return layered_stiffness(xi, omega, layers, halfspace, top_nu_s).zz_of_inverse()
