@@ -31,13 +31,17 @@ def halfspace_compliance(xi: np.ndarray, omega: np.ndarray, medium: Medium) -> n
     gamma = np.asarray(medium.gamma, dtype=float)
     modulus = medium.complex_modulus
     shape = np.broadcast_shapes(xi.shape, np.shape(s), gamma.shape, np.shape(modulus))
-    xi, s = np.broadcast_to(xi, shape), np.broadcast_to(s, shape)
+    # (broadcast_to costs more than the arithmetic of a kernel block: only where needed)
+    xi = xi if xi.shape == shape else np.broadcast_to(xi, shape)
+    s = s if np.shape(s) == shape else np.broadcast_to(s, shape)
     result = np.empty(shape, dtype=complex)
     rationalised = np.abs(s) < 0.25 * xi**2
     direct = ~rationalised
 
     def part(value, where):  # a scalar material constant stays a scalar
-        return value if np.ndim(value) == 0 else np.broadcast_to(value, shape)[where]
+        if np.ndim(value) == 0:
+            return value
+        return (value if np.shape(value) == shape else np.broadcast_to(value, shape))[where]
 
     result[rationalised] = _rationalised_form(
         xi[rationalised], s[rationalised], part(gamma, rationalised), part(modulus, rationalised)

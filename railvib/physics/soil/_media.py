@@ -67,7 +67,9 @@ def vertical_wavenumber(xi2: np.ndarray, k2: np.ndarray) -> np.ndarray:
     """
     k2 = np.asarray(k2, dtype=complex)
     a = np.subtract(xi2, k2.real)
-    b = np.broadcast_to(np.abs(k2.imag), a.shape)
+    b = np.abs(k2.imag)
+    if b.shape != a.shape:  # (broadcast_to costs more than the arithmetic of a block)
+        b = np.broadcast_to(b, a.shape)
     with np.errstate(over="ignore"):  # an overflow is found below and taken by hypot
         square = a * a + b * b
     if a.size and not np.max(square) < np.inf:  # overflow (or NaN): the careful modulus
