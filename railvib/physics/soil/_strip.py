@@ -357,35 +357,42 @@ def _sinc2(x: np.ndarray) -> np.ndarray:
 def remainder_values(model: SpectralModel, nodes: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """Tapered remainder ΔH(ξ_n, ω) for all nodes and model frequencies, (n, n_f), m³/N.
 
-    The columns at the nodes from the pole band up (which depend on the soil, the settings and
-    the canonical band only, not on the table's wavenumbers) are cached per frequency under
-    the model's identity: the track model's requests, the ξ_y = 0 table and the Winkler fit
-    then evaluate the layered kernel once per frequency. The few nodes below the band (which
-    move with the smallest table wavenumber) are evaluated on every call.
+    The columns are cached per frequency under the model's identity, in two parts: the nodes
+    from the pole band up (which depend on the soil, the settings and the canonical band only,
+    not on the table's wavenumbers), and the few nodes below the band (which move with the
+    smallest table wavenumber: the same for every table of one set of wavenumbers, such as
+    the Winkler fit's iterations and the track's frequency chunks). The track model's
+    requests, the ξ_y = 0 table and the Winkler fit then evaluate the layered kernel once per
+    frequency.
     """
     every = np.arange(model.omega.size)
     if not model.identity:
         return _remainder_columns(model, nodes, limits, every)
     split = int(np.searchsorted(nodes, pole_band(model)[0], side="left"))
     values = np.zeros((nodes.size, model.omega.size), dtype=complex)
-    if split:
-        values[:split] = _remainder_columns(model, nodes[:split], limits, every)
-    upper = nodes[split:]
-    if upper.size == 0:
-        return values
-    prefix = cache_key("strip_remainder", model.identity, upper)
+    for part in (slice(0, split), slice(split, nodes.size)):
+        if part.stop > part.start:
+            values[part] = _cached_columns(model, nodes[part], limits)
+    return values
+
+
+def _cached_columns(model: SpectralModel, nodes: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """:func:`_remainder_columns` at ``nodes`` for every model frequency, each frequency's
+    column cached under the model's identity, the nodes, ω and its cut-off."""
+    prefix = cache_key("strip_remainder", model.identity, nodes)
     keys = [f"{prefix}-{w!r}-{limit!r}" for w, limit in zip(model.omega, limits, strict=True)]
     # the cached columns are read before anything is stored: storing the new ones may evict
     # old ones from the bounded cache (a column found by a membership test and read after the
     # new ones were stored could be gone by then)
     held = [transfer_cache.get(key) for key in keys]
     missing = np.array([j for j, column in enumerate(held) if column is None], dtype=int)
+    values = np.zeros((nodes.size, model.omega.size), dtype=complex)
     for j, column in enumerate(held):
         if column is not None:
-            values[split:, j] = column
+            values[:, j] = column
     if missing.size:
-        computed = _remainder_columns(model, upper, limits, missing)
-        values[split:, missing] = computed
+        computed = _remainder_columns(model, nodes, limits, missing)
+        values[:, missing] = computed
         for k, j in enumerate(missing):
             transfer_cache.get_or_compute(keys[j], lambda c=computed[:, k]: c)  # stored as a copy
     return values
