@@ -113,14 +113,25 @@ def remainder_integrands(
     elsewhere (``smoothing``, :func:`._spectral.tabulate_remainder`); ``smoothing=None``
     evaluates it at every node (the reference of the tests).
     """
+    xi, chunks, _ = _integrands(model, settings, r_max, smoothing)
+    return xi, chunks
+
+
+def _integrands(model, settings, r_max, smoothing=POINT_SMOOTHING) -> tuple:
+    """:func:`remainder_integrands` and the flat array of :func:`pack_integrands`: the chunks'
+    values are written into it (each chunk a view), so that packing them copies nothing."""
     step = relative_step(model, settings)
     centre = 0.25 * float(np.min(model.k_low))
     period = 2.0 * np.pi / (settings.points_per_period * r_max)
     limits = model.remainder_cutoff(settings.truncation)
     xi, weights = mapped_grid(centre, step, period, float(np.max(limits)))
-    chunks = []
-    for index in frequency_chunks(xi, limits):
-        live = int(np.searchsorted(xi, limits[index[-1]], side="right"))
+    blocks = [
+        (index, int(np.searchsorted(xi, limits[index[-1]], side="right")))
+        for index in frequency_chunks(xi, limits)
+    ]
+    flat = np.empty(sum(live * index.size for index, live in blocks), dtype=complex)
+    chunks, start = [], 0
+    for index, live in blocks:
         nodes = xi[:live]
         if smoothing is None:
             tapered = model.weighted_remainder(nodes[:, None], index)
@@ -135,8 +146,11 @@ def remainder_integrands(
                 weighted=True,
                 smoothing=smoothing,
             )
-        chunks.append((index, weights[:live, None] * tapered))
-    return xi, tuple(chunks)
+        values = flat[start : start + live * index.size].reshape(live, index.size)
+        np.multiply(weights[:live, None], tapered, out=values)
+        chunks.append((index, values))
+        start += live * index.size
+    return xi, tuple(chunks), flat
 
 
 def pack_integrands(integrands: tuple) -> tuple[np.ndarray, np.ndarray]:
@@ -172,11 +186,10 @@ def cached_integrands(
     nodes, values = transfer_cache.get(nodes_key), transfer_cache.get(values_key)
     if nodes is not None and values is not None:
         return unpack_integrands(model, settings, nodes, values)
-    integrands = remainder_integrands(model, settings, radius)
-    nodes, values = pack_integrands(integrands)
+    nodes, _, values = _integrands(model, settings, radius)  # packed as computed
     transfer_cache.put(values_key, values)
     transfer_cache.put(nodes_key, nodes)
-    return integrands
+    return unpack_integrands(model, settings, nodes, values)  # read-only views of the cached
 
 
 def point_load_table(
