@@ -19,14 +19,18 @@ Tolerances (what the synthesis reaches, with margin):
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
-from scipy import integrate
+from scipy import fft, integrate
 
 import railvib
+from railvib.engine.case import slowest_shear_wave_velocity
 from railvib.engine.signal import PassageSignal, dynamic_density, passage_signal
 from railvib.physics.bands import band_values_from_signal
 from railvib.physics.passage import BandGrid, train_band_integrals
+from railvib.physics.soil import _hankel
 
 SPEED = 160 / 3.6
 DISTANCE = 10.0
@@ -142,6 +146,48 @@ def test_time_axis_and_passage_window(scenario, signals):
         assert not getattr(signal, name).flags.writeable, name
 
 
+def test_the_source_window_holds_the_travel_time_and_at_most_the_snapped_radius(scenario, signals):
+    # module docstring: the source window runs over L/v_T + r/c + 2 x 0.25 s, r between r_max
+    # (the waves must be in it) and r_max snapped up to 2^(k/2) m (rounded up to a fast FFT size)
+    signal = signals[1]
+    fs, half = signal.sampling_rate, 0.5 * scenario.points.length
+    c = 0.9 * slowest_shear_wave_velocity(scenario.soil)
+    r_max = np.hypot(DISTANCE, half)
+    assert signal.settings["travel_time"] == pytest.approx(r_max / c)
+    snapped = 2.0 ** (np.ceil(2.0 * np.log2(r_max) - 1e-9) / 2.0)
+    assert r_max <= snapped < np.sqrt(2.0) * r_max
+    longest = fft.next_fast_len(int(np.ceil((2.0 * half / SPEED + snapped / c + 0.5) * fs))) / fs
+    window = signal.settings["source_window"]
+    assert 2.0 * half / SPEED + r_max / c + 0.5 <= window <= longest
+
+
+def test_passages_at_10_and_30_m_share_their_source_lines_and_soil_integrands(monkeypatch):
+    # r_max = 51 and 58 m snap to the same 64 m: the 30 m passage's H_S at the source lines
+    # takes the 10 m passage's cached point-load integrands (only the Bessel products are new)
+    site = railvib.load_scenario("site_w")
+    layer = dataclasses.replace(site.soil.layers[0], thickness=10.5, shear_wave_velocity=281.0)
+    soil = dataclasses.replace(site.soil, layers=(layer,))  # a soil no other test computes
+    computed = []
+    original = _hankel._integrands
+
+    def counting(model, settings, r_max, *args, **kwargs):
+        computed.append((model.omega.size, r_max))
+        return original(model, settings, r_max, *args, **kwargs)
+
+    monkeypatch.setattr(_hankel, "_integrands", counting)
+    passages, on_lines = [], []
+    for x in (10.0, 30.0):
+        before = len(computed)
+        passages.append(passage_signal(scenario=site, soil=soil, speed=SPEED, distance=x, seed=3))
+        lines = passages[-1].settings["source_lines"]
+        on_lines.append([call for call in computed[before:] if call[0] == lines])
+    (near, far), (near_lines, far_lines) = passages, on_lines
+    for key in ("source_window", "source_lines", "line_spacing"):
+        assert near.settings[key] == far.settings[key], key
+    assert near_lines == [(near.settings["source_lines"], 64.0)]  # computed once, for 64 m
+    assert far_lines == []  # from the cache
+
+
 def test_zero_before_and_after_the_passage(scenario, signals):
     signal = signals[1]
     assert signal.velocity[0] == 0.0 and signal.velocity[-1] == 0.0
@@ -248,8 +294,6 @@ def test_the_source_lines_take_h_s_to_the_documented_accuracy(x):
     """SOURCE_LINE_QUADRATURE (the default's 2 nodes per period of J0): H_S at the excitation
     points within 2e-6 of its largest value per radius against 8 nodes per period, on site W
     and a soft half-space, 0.3-282 Hz (railvib.base.numerics); half a node per period is not."""
-    import dataclasses
-
     from railvib.engine.source_lines import SOURCE_LINE_QUADRATURE
     from railvib.physics.soil import HalfSpace, point_transfer_table
 
@@ -304,8 +348,6 @@ def test_a_1_m_per_s_passage_is_the_direct_routes(monkeypatch):
     passage: band levels within 0.1 dB, the signal within 1 % rms (measured 3e-6 rms and
     0.006 dB). A short case, so that both routes are cheap: the standard scenario at 10 m, one
     car, a track section of 32 m (a window of 152 s, 9 247 source lines)."""
-    import dataclasses
-
     from railvib.base.memo import forget_results
     from railvib.engine import matching, signal, source_lines
     from railvib.physics.pulses import ExcitationPoints, LogFrequencyFilter

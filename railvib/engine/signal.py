@@ -83,13 +83,16 @@ quasi-static part comes from the infinite track. The passage window is
 the last axle having left it and its waves having travelled r_max = sqrt(x² + (L/2)²) at
 c = 0.9 times the slowest shear-wave velocity of the soil. The margin t_m = max(0.25 s,
 50 m / v_T) holds the quasi-static tails. One axle's source window (scattered and dynamic
-loads) runs from −L/(2 v_T) − 0.25 s to L/(2 v_T) + r_max/c + 0.25 s (the filter's and the
-soil's ringing), its single-axle window (quasi-static) from ``start`` over L/v_T + r_max/c +
-2 t_m. Over the first and last t_m of the passage window the signal is faded in and out with a
-raised cosine (it carries only the quasi-static tails of axles more than L/2 + 50 m away
-there), so the velocity is continuous, and it is EXACTLY zero before ``start`` and after
-``end`` (and at both); with ``duration`` longer than the window the samples after ``end`` are
-zero.
+loads) runs from −L/(2 v_T) − 0.25 s to L/(2 v_T) + r_S/c + 0.25 s (the filter's and the
+soil's ringing; r_S = r_max snapped up to 2^(k/2) m, the soil's point-load radii,
+:func:`railvib.physics.soil.snapped_radius`, at most 41 % more: passages at nearby distances,
+10 and 30 m with r_max = 51 and 58 m, share their lines and the soil's cached integrands on
+them), its single-axle window (quasi-static) from ``start`` over L/v_T + r_max/c +
+2 t_m, at least to the source window's end. Over the first and last t_m of the passage
+window the signal is faded in and out with a raised cosine (it carries only the
+quasi-static tails of axles more than L/2 + 50 m away there), so the velocity is continuous,
+and it is EXACTLY zero before ``start`` and after ``end`` (and at both); with ``duration``
+longer than the window the samples after ``end`` are zero.
 """
 
 from __future__ import annotations
@@ -106,6 +109,7 @@ from ..physics.bands import BandGrid
 from ..physics.building._time import LEVEL_FLOOR, TIME_CONSTANTS, time_weighted_level
 from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints
+from ..physics.soil import snapped_radius
 from ..physics.track import Track
 from ..physics.vehicle import Vehicle
 from .building import building_records
@@ -417,11 +421,12 @@ def _windows(signal: SignalCase) -> _Windows:
     half = 0.5 * case.points.length
     r_max = float(np.hypot(x, half))
     travel = r_max / (TRAVEL_SPEED_FRACTION * slowest)
+    source_travel = snapped_radius(r_max) / (TRAVEL_SPEED_FRACTION * slowest)
     margin = max(RINGING_TIME, MARGIN_DISTANCE / speed)
     start = -half / speed - margin
     arrivals = case.vehicle.axle_offsets / speed
     n_source = fft.next_fast_len(
-        int(np.ceil((2.0 * half / speed + travel + 2 * RINGING_TIME) * fs))
+        int(np.ceil((2.0 * half / speed + source_travel + 2 * RINGING_TIME) * fs))
     )
     offset = int(round((margin - RINGING_TIME) * fs))
     n_axle = int(np.ceil((2.0 * half / speed + travel + 2.0 * margin) * fs))

@@ -88,6 +88,7 @@ Where the model and the paper's words differ
 from ...base.numerics import GRID_QUADRATURE, NUMERICS, GridQuadrature, Quadrature
 from ._cache import TransferCache, transfer_cache
 from ._grid import PointLoadIntegrals, point_load_grid, point_load_integrals
+from ._hankel import snapped_radius
 from ._points import point_transfer_table
 from ._soils import HalfSpace, Layer, LayeredSoil
 
@@ -107,5 +108,6 @@ __all__ = [
     "point_load_grid",
     "point_load_integrals",
     "point_transfer_table",
+    "snapped_radius",
     "transfer_cache",
 ]
