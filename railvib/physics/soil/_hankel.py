@@ -19,8 +19,8 @@ Method
    algebraically (about ε^1.5; D = 0 reaches 1e-4). The remainder is tapered off smoothly
    (C^∞ window) between ½ and 1 of ξ_max(ω) = max(12 ω/v_S,min, 20/h_top). For a layered
    soil H_zz is evaluated only at the nodes of each frequency's pole window
-   [0.8 ω/v_P,max, 2.2 ω/v_S,min]; above it the remainder is interpolated from a 1 % grid,
-   below it by Chebyshev polynomials in ξ² (:data:`POINT_SMOOTHING`; 1e-10 of H_S).
+   [0.8 ω/v_P,max, 2.4 ω/v_S,min]; above it the remainder is interpolated from a 3 % grid,
+   below it by Chebyshev polynomials in ξ² (:data:`POINT_SMOOTHING`; 5e-10 of H_S).
 3. With one grid, the integral for all distances and frequencies is one product
    J₀(r ξᵀ) · (weights · ξ · remainder): no loop over (r, f) pairs. The second factor does not
    depend on the distances and is cached per soil, frequencies and grid: a table for another
@@ -86,13 +86,14 @@ def snapped_radius(r_max: float) -> float:
     return float(2.0 ** (np.ceil(2.0 * np.log2(r_max) - 1e-9) / 2.0))
 
 
-#: Interpolation of the remainder outside each frequency's pole window: above it 8-point
-#: Lagrange in ln ξ on a 1 % grid, below 0.8 ω/v_P,max Chebyshev in ξ² (24 points). H_S
-#: changes by at most 1e-10 (median 1e-14) against evaluating the remainder at every node,
-#: site W and a 3 m layer, 3–64 m, 0.3–282 Hz (tests/test_soil.py), with 4 times fewer
-#: evaluations of a layered soil's H_zz.
-POINT_SMOOTHING = Smoothing(step=0.01, points=8, low_points=24, smooth_below=False)
-#: Where the interpolation's geometric 1 % grid starts, in multiples of the grid's centre ξ_c:
+#: Interpolation of the remainder outside each frequency's pole window: above it 10-point
+#: Lagrange in ln ξ on a 3 % grid, below 0.8 ω/v_P,max Chebyshev in ξ² (24 points). H_S
+#: changes by at most 5e-10 against evaluating the remainder at every node, site W and a 3 m
+#: layer, 3–64 m, 0.3–282 Hz (tests/test_soil.py; 1e-11 with 8 points on a 1 % grid, which
+#: evaluates H_zz at a fifth more pairs), with 4 times fewer evaluations of a layered soil's
+#: H_zz.
+POINT_SMOOTHING = Smoothing(step=0.03, points=10, low_points=24, smooth_below=False)
+#: Where the interpolation's geometric grid starts, in multiples of the grid's centre ξ_c:
 #: its nodes are placed from there. Nothing below the window is interpolated from it
 #: (``smooth_below=False``: every node there is evaluated).
 DIRECT_BELOW = 4.0
@@ -112,14 +113,25 @@ def remainder_integrands(
     elsewhere (``smoothing``, :func:`._spectral.tabulate_remainder`); ``smoothing=None``
     evaluates it at every node (the reference of the tests).
     """
+    xi, chunks, _ = _integrands(model, settings, r_max, smoothing)
+    return xi, chunks
+
+
+def _integrands(model, settings, r_max, smoothing=POINT_SMOOTHING) -> tuple:
+    """:func:`remainder_integrands` and the flat array of :func:`pack_integrands`: the chunks'
+    values are written into it (each chunk a view), so that packing them copies nothing."""
     step = relative_step(model, settings)
     centre = 0.25 * float(np.min(model.k_low))
     period = 2.0 * np.pi / (settings.points_per_period * r_max)
     limits = model.remainder_cutoff(settings.truncation)
     xi, weights = mapped_grid(centre, step, period, float(np.max(limits)))
-    chunks = []
-    for index in frequency_chunks(xi, limits):
-        live = int(np.searchsorted(xi, limits[index[-1]], side="right"))
+    blocks = [
+        (index, int(np.searchsorted(xi, limits[index[-1]], side="right")))
+        for index in frequency_chunks(xi, limits)
+    ]
+    flat = np.empty(sum(live * index.size for index, live in blocks), dtype=complex)
+    chunks, start = [], 0
+    for index, live in blocks:
         nodes = xi[:live]
         if smoothing is None:
             tapered = model.weighted_remainder(nodes[:, None], index)
@@ -134,8 +146,11 @@ def remainder_integrands(
                 weighted=True,
                 smoothing=smoothing,
             )
-        chunks.append((index, weights[:live, None] * tapered))
-    return xi, tuple(chunks)
+        values = flat[start : start + live * index.size].reshape(live, index.size)
+        np.multiply(weights[:live, None], tapered, out=values)
+        chunks.append((index, values))
+        start += live * index.size
+    return xi, tuple(chunks), flat
 
 
 def pack_integrands(integrands: tuple) -> tuple[np.ndarray, np.ndarray]:
@@ -171,11 +186,10 @@ def cached_integrands(
     nodes, values = transfer_cache.get(nodes_key), transfer_cache.get(values_key)
     if nodes is not None and values is not None:
         return unpack_integrands(model, settings, nodes, values)
-    integrands = remainder_integrands(model, settings, radius)
-    nodes, values = pack_integrands(integrands)
+    nodes, _, values = _integrands(model, settings, radius)  # packed as computed
     transfer_cache.put(values_key, values)
     transfer_cache.put(nodes_key, nodes)
-    return integrands
+    return unpack_integrands(model, settings, nodes, values)  # read-only views of the cached
 
 
 def point_load_table(
