@@ -89,8 +89,9 @@ class RegularTable:
     values: np.ndarray
     frequencies: np.ndarray
 
-    def at(self, column: int, r: np.ndarray) -> np.ndarray:
-        """R at radii ``r`` (0 ≤ r ≤ n Δr) and the frequency of ``column`` (cubic Lagrange)."""
+    def at(self, column: int | np.ndarray, r: np.ndarray) -> np.ndarray:
+        """R at radii ``r`` (0 ≤ r ≤ n Δr) and the frequency of ``column`` (cubic Lagrange):
+        the shape of ``r``, and for an array of columns one more axis, the columns'."""
         return _interpolate(self.step, self.values[:, column], r)
 
 
@@ -123,10 +124,11 @@ def regular_table(
 
 
 def _interpolate(step: float, table: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Cubic Lagrange interpolation of a table on the grid kΔr at radii ``r`` ≥ 0."""
+    """Cubic Lagrange interpolation of a table on the grid kΔr (its first axis; any further
+    axes are carried along, after those of ``r``) at radii ``r`` ≥ 0."""
     position = np.asarray(r, dtype=float) / step
-    start = np.clip(np.floor(position).astype(int) - 1, 0, table.size - 4)
-    t = position - start
+    start = np.clip(np.floor(position).astype(int) - 1, 0, table.shape[0] - 4)
+    t = (position - start).reshape(position.shape + (1,) * (table.ndim - 1))
     w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0
     w1 = t * (t - 2.0) * (t - 3.0) / 2.0
     w2 = -t * (t - 1.0) * (t - 3.0) / 2.0
@@ -215,28 +217,55 @@ class LatticeSolution:
     pressure: np.ndarray
 
 
+#: Mixed-precision solves (:func:`_solve`): refinement steps at most, and the residual they
+#: reach (the displacement's, relative to the unit displacement).
+_REFINEMENTS = 5
+_RESIDUAL = 1e-12
+
+
 def lattice_solution(
     soil: object, lattice: Lattice, table: RegularTable, columns: np.ndarray
 ) -> LatticeSolution:
-    """The rigid footing ``lattice`` on ``soil`` at the table's frequencies ``columns``."""
+    """The rigid footing ``lattice`` on ``soil`` at the table's frequencies ``columns``: the
+    compliance between cells assembled from one kernel per offset (the lattice is translation
+    invariant), solved by :func:`_solve`."""
     (a, b), inverse, singular = _offset_geometry(
         np.asarray(lattice.ix, dtype=np.int64), np.asarray(lattice.iy, dtype=np.int64)
     )
     h = lattice.h
     radius = h * np.hypot(a, b)
     radius[(a == 0) & (b == 0)] = _MEAN_SQUARE_DISTANCE * h
-    a0 = static_coefficient(soil)
-    stiffness = np.empty(len(columns), dtype=complex)
-    pressure = np.empty((len(columns), lattice.cells), dtype=complex)
-    ones = np.ones(lattice.cells)
-    from scipy import linalg  # deferred: a process that solves no footing does not import it
-
-    for k, column in enumerate(columns):
-        kernel = a0 / (2.0 * np.pi) * h * singular + h * h * table.at(column, radius)
-        compliance = kernel[inverse].sum(axis=0)  # m/Pa: displacement per cell pressure
-        pressure[k] = linalg.solve(compliance, ones, assume_a="sym", check_finite=False)
-        stiffness[k] = 4.0 * h * h * np.sum(pressure[k])
+    static = static_coefficient(soil) / (2.0 * np.pi) * h * singular
+    columns = np.asarray(columns, dtype=int)
+    kernels = np.ascontiguousarray((static[:, None] + h * h * table.at(columns, radius)).T)
+    pressure = np.empty((columns.size, lattice.cells), dtype=complex)
+    compliance = np.empty((lattice.cells, lattice.cells), dtype=complex)
+    for k, kernel in enumerate(kernels):
+        np.take(kernel, inverse[0], out=compliance)  # m/Pa: displacement per cell pressure,
+        for image in inverse[1:]:  # the four mirror images summed
+            compliance += np.take(kernel, image)
+        pressure[k] = _solve(compliance)
+    stiffness = 4.0 * h * h * np.sum(pressure, axis=1)
     return LatticeSolution(stiffness=stiffness, pressure=pressure)
+
+
+def _solve(compliance: np.ndarray) -> np.ndarray:
+    """p with compliance · p = 1: LU in single precision (half the time of double) refined in
+    double until the residual is below :data:`_RESIDUAL` (LAPACK's zcgesv scheme; the
+    footing's systems, condition numbers of about 10-20, take two steps and then agree with a
+    double-precision solve to 1e-14), a double-precision solve if that fails."""
+    from scipy.linalg import lapack  # deferred: a process that solves no footing does not import it
+
+    ones = np.ones(compliance.shape[0])
+    factors, pivots, info = lapack.cgetrf(compliance.astype(np.complex64))
+    if info == 0:
+        p = lapack.cgetrs(factors, pivots, ones.astype(np.complex64))[0].astype(complex)
+        for _ in range(_REFINEMENTS):
+            residual = ones - compliance @ p
+            if np.max(np.abs(residual)) < _RESIDUAL:
+                return p
+            p += lapack.cgetrs(factors, pivots, residual.astype(np.complex64))[0]
+    return np.linalg.solve(compliance, ones)
 
 
 # ------------------------------------------------------------------------------ rings (circle)

@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...base.interpolation import geometric_lagrange
 from ...base.memo import memoize
 from ...base.numerics import NUMERICS, Numerics
 from ..soil import transfer_cache
@@ -177,17 +178,11 @@ class FootingTable:
     area: float
 
     def interpolate(self, f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """K (n_f,), weights (n_f, n_columns) and slowness (n_f,) at ``f`` (Hz), cubic in
-        log f, held beyond the table's ends."""
-        # deferred: scipy.interpolate (with scipy.optimize) only where a building is predicted
-        from scipy.interpolate import CubicSpline
-
-        x = np.log(np.clip(f, self.frequencies[0], self.frequencies[-1]))
-        grid = np.log(self.frequencies)
-        stiffness = CubicSpline(grid, self.stiffness)(x)
-        weights = CubicSpline(grid, self.weights, axis=0)(x)
-        slowness = CubicSpline(grid, self.slowness)(x)
-        return stiffness, weights, slowness
+        """K (n_f,), weights (n_f, n_columns) and slowness (n_f,) at ``f`` (Hz), cubic Lagrange
+        in log f on the table's geometric grid
+        (:func:`railvib.base.interpolation.geometric_lagrange`), held beyond the table's ends."""
+        matrix = geometric_lagrange(self.frequencies, np.asarray(f, dtype=float))
+        return matrix @ self.stiffness, matrix @ self.weights, matrix @ self.slowness
 
 
 def _column_weights(footprint: _Footprint, lattice: Lattice, pressure: np.ndarray, finest: int):
