@@ -209,7 +209,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--base", help="also time this commit's tree, alternating with this one")
     parser.add_argument("--fmu-base", type=Path, help="also time this FMU (the base's) alternating")
     arguments = parser.parse_args(argv)
-    cost(arguments.rounds, arguments.fmu, arguments.base, arguments.fmu_base)
+    if arguments.rounds > 0:  # --rounds 0 --accuracy: the accuracy alone
+        cost(arguments.rounds, arguments.fmu, arguments.base, arguments.fmu_base)
     if arguments.accuracy:
         accuracy()
     return 0
