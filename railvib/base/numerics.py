@@ -54,8 +54,10 @@ benchmarks named); the contract below is what they give together in the band val
 
 - ``footing_per_octave`` (8: 0.25 Hz to 362 Hz), ``footing_cells_per_wavelength`` (6),
   ``footing_radius_points`` (16): a building's rigid-footing problem
-  (:mod:`railvib.physics.building._foundation`) is solved at 8 frequencies per octave (cubic in
-  log f between them; against 16, the band levels of |H|² within 0.6 dB for the house), on a
+  (:mod:`railvib.physics.building._foundation`) is solved at 8 frequencies per octave (cubic
+  Lagrange in log f between them; against 32, the band levels of |H|² of the foundation and
+  the floors on site W within 0.65 dB for the house, 0.78 dB for the flats, 1.3 dB for the
+  raft frame, below 80 Hz within 0.5 dB), on a
   lattice of at least 6 cells per shear wavelength of the top medium (against 12, within
   0.5 dB below 80 Hz) with the soil's H_S tabulated at 16 radius steps per shear wavelength
   (cubic interpolation, about 1e-3 of H_S's regular part); tests/test_building_physics.py,

@@ -20,7 +20,12 @@ pressure:
   ``point_load_transfer`` on a uniform radius grid of at least :data:`RADIUS_POINTS_PER_WAVELENGTH`
   points per shear wavelength of the top medium and interpolated (cubic Lagrange), and taken at
   the cell centre distances (for the cell itself at the mean distance of a square's points from
-  its centre, 0.3826 h, which is exact for a linear R).
+  its centre, 0.3826 h, which is exact for a linear R);
+- **solve**: the compliance between a lattice's cells depends only on their offset, so one
+  kernel per offset is tabulated per frequency and the matrix gathered from it; the dense
+  complex system is factorised in single precision and refined in double (the footing's
+  systems are well conditioned, 10-20: two refinement steps reach a residual of 1e-12, a
+  double-precision LU agrees to 1e-13, in about 70 % of its time).
 
 Accuracy (``tests/test_building_footing.py``): a rigid circle on a half-space, 24 graded rings,
 static stiffness within 0.1 % of 4GR/(1 − ν), |K(ω)| within 8 % of Lysmer's analog for

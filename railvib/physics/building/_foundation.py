@@ -61,8 +61,12 @@ __all__ = [
 #: Frequencies of the footing problem, Hz: 8 per octave from 0.25 Hz to 362 Hz (beyond them
 #: the stiffness and weights are held at the end values; the top band ends at 282 Hz). The
 #: pressure under strip footings some metres apart changes with the waves between them, on a
-#: frequency scale of c/d: against 16 per octave the band levels of |H|² differ by at most
-#: 0.6 dB (foundation) and 0.5 dB (floor) for the house (4 per octave: 0.8 and 1.4 dB).
+#: frequency scale of c/d. Between them cubic Lagrange in log f (:meth:`FootingTable.interpolate`):
+#: against 32 per octave the band levels of |H|² (foundation, floors of storey 1 and the top
+#: storey, site W, 10 m) differ by at most 0.65 dB for the house, 0.78 dB for the flats and
+#: 1.3 dB for the raft frame (its bands above 150 Hz; 16 per octave: 1.05 dB), below 80 Hz by
+#: at most 0.5 dB; a cubic spline instead: 0.59, 0.87, 1.71 dB; 4 per octave at the finest
+#: lattice's frequencies: up to 1.5 dB more (benchmarks/results-building-2026-12-24.txt).
 #: (``Numerics.footing_frequencies`` at refinement 1.)
 FOOTING_FREQUENCIES = NUMERICS.footing_frequencies
 #: Lattice cells per shear wavelength of the top medium (``Numerics.footing_cells_per_wavelength``
