@@ -62,6 +62,37 @@ def test_square_static_stiffness_against_gazetas():
     assert abs(k[0].real / (4.54 * G * half_width / (1.0 - NU)) - 1.0) < 0.06
 
 
+def test_the_mixed_precision_solve_matches_a_double_solve_and_falls_back():
+    """The footing's single-precision LU refined in double gives the double-precision answer
+    (a square footing's system at 80 Hz); a system too ill-conditioned for single precision
+    (a complex Hilbert matrix, condition about 1e13) is solved in double instead."""
+    from railvib.physics.building._footing import (
+        _MEAN_SQUARE_DISTANCE,
+        Lattice,
+        _offset_geometry,
+        _solve,
+        regular_table,
+        static_coefficient,
+    )
+
+    i, j = np.meshgrid(np.arange(12), np.arange(12), indexing="ij")
+    lattice = Lattice(1.0 / 12, i.ravel(), j.ravel())
+    (a, b), inverse, singular = _offset_geometry(lattice.ix, lattice.iy)
+    table = regular_table(LIGHT_SOIL, np.array([80.0]), 3.0)
+    radius = lattice.h * np.hypot(a, b)
+    radius[(a == 0) & (b == 0)] = _MEAN_SQUARE_DISTANCE * lattice.h
+    kernel = static_coefficient(LIGHT_SOIL) / (2.0 * np.pi) * lattice.h * singular
+    kernel = kernel + lattice.h**2 * table.at(0, radius)
+    compliance = kernel[inverse].sum(axis=0)
+    exact = np.linalg.solve(compliance, np.ones(lattice.cells))
+    np.testing.assert_allclose(_solve(compliance), exact, rtol=1e-11, atol=0.0)
+    k = np.arange(10)
+    hilbert = (1.0 + 0.1j) / (k[:, None] + k[None, :] + 1.0)
+    assert np.linalg.cond(hilbert) > 1e12
+    solution = _solve(hilbert)
+    assert np.max(np.abs(hilbert @ solution - 1.0)) < 1e-6
+
+
 def test_footing_stiffness_scales_with_size_and_modulus():
     """Static stiffness ∝ G R (dimensional analysis), a check of the whole chain of units."""
     stiff = railvib.HalfSpace(
