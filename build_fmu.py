@@ -122,7 +122,8 @@ def build(
     ``destination`` defaults to ``dist/RailVib.fmu`` (FMI 2.0) or ``dist/RailVib-fmi3.fmu``
     (FMI 3.0). ``railvib/`` and ``models/`` are copied without caches (``__pycache__``,
     ``*.pyc``) into a staging folder that the builder (pythonfmu, or pythonfmu3) bundles under
-    ``resources/``. With ``tables`` the bundled scenarios' soil tables are brought up to date
+    ``resources/``; then the bytecode of every bundled module is added (:func:`add_bytecode`).
+    With ``tables`` the bundled scenarios' soil tables are brought up to date
     (:func:`prepare_tables`) and bundled in ``models/tables/`` (about 19 MB: the FMU starts
     without computing them); without, they are left out (an FMU of about 1.4 MB that computes
     them at its first prediction). With ``validate`` the model description is checked with
@@ -158,6 +159,7 @@ def build(
         info.write_text(json.dumps(identity, indent=1) + "\n")
         project_files.append(info)
         built = _run_builder(flavour, destination, project_files, staging)
+        add_bytecode(built, staging / "bytecode")
     if validate:
         from fmpy.validation import validate_fmu
 
@@ -165,6 +167,48 @@ def build(
         if problems:
             raise BuildError(f"{built} is not a valid FMU:\n" + "\n".join(problems))
     return built
+
+
+def add_bytecode(fmu: Path, scratch: Path) -> list[str]:
+    """Add to ``fmu`` the bytecode of each of its ``resources/**.py``; the names added.
+
+    Python compiles a module without bytecode at its first import, and an FMU is extracted
+    afresh for every run: compiling railvib's 1.2 MB of source was about 0.5 s of CPU of each
+    first instantiate on this project's machine. Each ``.py`` gets the ``.pyc`` that this
+    interpreter looks for beside it (``__pycache__/<name>.cpython-311.pyc``), compiled from
+    the bytes in the FMU with PEP 552's checked hash: the interpreter uses it only while the
+    source's hash matches (an edited source is compiled again), and never looks at time stamps
+    (extraction does not keep them). Another Python version looks for another name and
+    compiles the sources as before. (The builders leave out every ``__pycache__`` they find,
+    hence this step after them.)
+    """
+    import py_compile
+    import zipfile
+    from importlib.util import cache_from_source
+
+    added = []
+    with zipfile.ZipFile(fmu, "a", compression=zipfile.ZIP_DEFLATED) as archive:
+        sources = [
+            name
+            for name in archive.namelist()
+            if name.startswith("resources/") and name.endswith(".py")
+        ]
+        for name in sources:
+            source = scratch / name
+            source.parent.mkdir(parents=True, exist_ok=True)
+            source.write_bytes(archive.read(name))
+            compiled = Path(cache_from_source(str(source)))
+            py_compile.compile(
+                str(source),
+                cfile=str(compiled),
+                dfile=name,
+                doraise=True,
+                invalidation_mode=py_compile.PycInvalidationMode.CHECKED_HASH,
+            )
+            target = compiled.relative_to(scratch).as_posix()
+            archive.write(compiled, target)
+            added.append(target)
+    return added
 
 
 def _run_builder(flavour: Flavour, destination: Path, project_files: list, staging: Path) -> Path:

@@ -225,9 +225,27 @@ def test_bundle_holds_railvib_models_and_slave(fmu):
         "resources/models/scenarios/site_w.toml",
     ):
         assert required in names, required
-    assert not [name for name in names if "__pycache__" in name or name.endswith(".pyc")]
     sources = {p.relative_to(ROOT).as_posix() for p in (ROOT / "railvib").rglob("*.py")}
     assert sources <= {name.removeprefix("resources/") for name in names}
+
+
+def test_bundled_bytecode_is_that_of_the_bundled_sources(fmu):
+    """Every bundled module has the bytecode this interpreter looks for beside it, checked
+    against its source's hash (PEP 552): never a stale cache of another source, nor a time
+    stamp that extraction would not keep."""
+    import importlib.util
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as archive:
+        names = set(archive.namelist())
+        sources = sorted(n for n in names if n.startswith("resources/") and n.endswith(".py"))
+        expected = {importlib.util.cache_from_source(name): name for name in sources}
+        assert {n for n in names if n.endswith(".pyc")} == set(expected)
+        for compiled, source in expected.items():
+            data = archive.read(compiled)
+            assert data[:4] == importlib.util.MAGIC_NUMBER, compiled
+            assert int.from_bytes(data[4:8], "little") == 0b11, compiled  # hash-based, checked
+            assert data[8:16] == importlib.util.source_hash(archive.read(source)), compiled
 
 
 # ----------------------------------------------------------------------------------------------
