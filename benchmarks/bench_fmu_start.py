@@ -1,18 +1,19 @@
 """An FMU's first step in a fresh process, side by side with a base commit (issue 30 item 3).
 
-    python benchmarks/bench_fmu_start.py [--base REV] [--rounds 5] [--speed 30] [--distance 15]
+    python benchmarks/bench_fmu_start.py [--base REV ...] [--rounds 5] [--speed 30] [--distance 15]
 
-Builds the FMU of this tree and of the base commit (``git archive``, default fb5d012; each with
-its own ``build_fmu.py``, which also writes its scenario tables), then runs, ``--rounds`` times
-and alternating (base, new, base, new, ...) per bundled scenario, a fresh Python process that
+Builds the FMU of this tree and of each base commit (``git archive``, default fb5d012;
+``--base`` may be given more than once; each with its own ``build_fmu.py``, which also writes
+its scenario tables), then runs, ``--rounds`` times and alternating (base, ..., new, base, ...,
+new, ...) per bundled scenario, a fresh Python process that
 times from its own start (before fmpy and numpy are imported) to the end of the first
 fmi2DoStep: fmpy's import, reading the model description, extraction, instantiation (the
 railvib import), initialisation at parameters other than the defaults (``--speed`` m/s and
 ``--distance`` m: a prediction the bundled tables were not made for) and one step. The driver
-uses fmpy only, the same for both FMUs. Prints the medians per tree and scenario and their
-ratio per round, in wall-clock and in the process's CPU time (no assertion). A shared machine
-slows both alike: compare the ratios; the CPU time is what a quiet machine's wall-clock would
-be (the step runs on one thread).
+uses fmpy only, the same for every FMU. Prints the medians per tree and scenario and their
+ratio per round against each base, in wall-clock and in the process's CPU time (no
+assertion). A shared machine slows all alike: compare the ratios; the CPU time is what a quiet
+machine's wall-clock would be (the step runs on one thread).
 """
 
 from __future__ import annotations
@@ -91,23 +92,24 @@ def _first_step(
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--base", default="fb5d012")
+    parser.add_argument("--base", action="append", help="base commit (default fb5d012)")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--speed", type=float, default=30.0, help="train_speed, m/s")
     parser.add_argument("--distance", type=float, default=15.0, help="distance, m")
     args = parser.parse_args(argv)
+    bases = args.base or ["fb5d012"]
     with tempfile.TemporaryDirectory(prefix="bench_fmu_start_") as folder:
-        base_tree = export_tree(args.base, Path(folder) / "base")
-        fmus = {
-            "base": _build(base_tree, Path(folder) / "base.fmu"),
-            "new": _build(ROOT, Path(folder) / "new.fmu"),
-        }
+        fmus = {}
+        for index, base in enumerate(bases):
+            tree = export_tree(base, Path(folder) / f"base{index}")
+            fmus[base] = _build(tree, Path(folder) / f"base{index}.fmu")
+        fmus["new"] = _build(ROOT, Path(folder) / "new.fmu")
         print(
             f"first step in a fresh process at train_speed {args.speed:g} m/s, distance "
-            f"{args.distance:g} m; {args.rounds} rounds, base {args.base} and new alternating"
+            f"{args.distance:g} m; {args.rounds} rounds, {', '.join(bases)} and new alternating"
         )
         for scenario in ("standard", "site_w"):
-            runs: dict[str, list[tuple[float, float]]] = {"base": [], "new": []}
+            runs: dict[str, list[tuple[float, float]]] = {label: [] for label in fmus}
             totals = {}
             for _ in range(args.rounds):
                 for label, fmu in fmus.items():
@@ -116,15 +118,18 @@ def main(argv: list[str] | None = None) -> int:
                     )
                     runs[label].append((elapsed, cpu))
             for unit, column in (("wall", 0), ("CPU", 1)):
-                base, new = ([run[column] for run in runs[label]] for label in ("base", "new"))
-                ratios = [b / n for b, n in zip(base, new, strict=True)]
-                print(
-                    f"{scenario} ({unit}): base {statistics.median(base):.3f} s, new "
-                    f"{statistics.median(new):.3f} s (medians); base/new per round: median "
-                    f"{statistics.median(ratios):.2f}, {' '.join(f'{r:.2f}' for r in ratios)}; "
-                    f"new runs {json.dumps([round(t, 3) for t in new])}"
-                )
-            print(f"  v_rms base {totals['base']:.6e}, new {totals['new']:.6e} m/s")
+                new = [run[column] for run in runs["new"]]
+                for base in bases:
+                    old = [run[column] for run in runs[base]]
+                    ratios = [b / n for b, n in zip(old, new, strict=True)]
+                    print(
+                        f"{scenario} ({unit}): base {base} {statistics.median(old):.3f} s, new "
+                        f"{statistics.median(new):.3f} s (medians); base/new per round: median "
+                        f"{statistics.median(ratios):.2f}, "
+                        f"{' '.join(f'{r:.2f}' for r in ratios)}"
+                    )
+                print(f"  new runs ({unit}) {json.dumps([round(t, 3) for t in new])}")
+            print("  v_rms " + ", ".join(f"{label} {totals[label]:.6e}" for label in fmus) + " m/s")
     return 0
 
 
