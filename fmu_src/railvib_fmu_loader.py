@@ -15,6 +15,7 @@ The entry modules (``railvib_fmu.py``, ``railvib_fmu3.py``) never import this fi
 :func:`registry`.
 """
 
+import gc
 import importlib
 import sys
 import types
@@ -48,12 +49,19 @@ def load_privately(build: dict, here: str) -> dict:
 
     saved = {name: sys.modules.pop(name) for name in list(sys.modules) if ours(name)}
     sys.path.insert(0, here)
+    # the import makes hundreds of thousands of objects that all live on (classes, functions,
+    # dataclass methods) and would set off full collections that find nothing to free: about
+    # 0.1 s of a first instantiate; the host's setting is restored when the import ends
+    collecting = gc.isenabled()
+    gc.disable()
     try:
         importlib.invalidate_caches()
         slave = importlib.import_module(build.get("slave", "railvib_fmu_slave"))
         slave.import_everything()
         private = {name: sys.modules.pop(name) for name in list(sys.modules) if ours(name)}
     finally:
+        if collecting:
+            gc.enable()
         sys.path.remove(here)
         for name in [name for name in sys.modules if ours(name)]:
             del sys.modules[name]
