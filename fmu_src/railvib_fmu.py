@@ -20,8 +20,10 @@ entry below deals with:
   is freed while the module still uses it. The second execution gives that reference back
   (the versions with the defect are listed in the entry).
 
-Nothing is loaded lazily from ``resources/``: the slave imports every railvib module and reads
-the models at once, so a host may delete an extraction after freeing its instances.
+Nothing is imported lazily from ``resources/``: the slave imports every railvib module and
+reads the scenarios at once, so a host may delete an extraction after freeing its instances
+(an instance reads its scenario's precomputed tables and the model files named by its
+parameters while it lives).
 """
 
 

@@ -20,7 +20,8 @@ When things are computed:
   recomputation; ``realisations`` does not change the signal.
 
 Models and code: an instance reads the scenarios of ITS OWN ``resources/models`` (or of
-``$RAILVIB_MODELS`` if the host sets it) when it is created, and uses the railvib bundled in
+``$RAILVIB_MODELS`` if the host sets it) when it is created (the precomputed tables of the
+scenario it runs when it first predicts), and uses the railvib bundled in
 its build, loaded privately by the entry module: never a railvib the host imported, nor another
 build's.
 
@@ -160,12 +161,14 @@ def models_folder(resources: str | None) -> Path | None:
 
 
 def load_scenarios(folder: Path | None) -> dict:
-    """Every scenario in ``folder`` (read now), as ``{name: Scenario or error text}``."""
+    """Every scenario in ``folder`` (read now), as ``{name: Scenario or error text}``; without
+    their precomputed tables (about 0.1 s each): an instance adds those of the scenario it
+    runs when it first predicts (:meth:`RailVibModel._add_tables`)."""
     with using_models(folder):
         scenarios: dict[str, object] = {}
         for name in sorted(list_models()["scenarios"]):
             try:
-                scenarios[name] = load_scenario(name)
+                scenarios[name] = load_scenario(name, tables=False)
             except (ValueError, OSError) as error:
                 scenarios[name] = str(error)
         return scenarios
@@ -245,6 +248,7 @@ class RailVibModel:
     def _init_model(self) -> None:
         self._models = models_folder(self.resources)
         self._scenarios = load_scenarios(self._models)
+        self._with_tables: set[str] = set()  # the scenarios whose tables were added
         self._roughness = {"paper": "paper"}  # unevenness value -> what predict takes
         self._soils = {"": None}  # soil value -> the soil (None: the scenario's)
         self._buildings = {"": None}  # building value -> the building (None: the free field)
@@ -484,6 +488,19 @@ class RailVibModel:
             raise ValueError(f"scenario = {name!r} refused: {scenario}")
         return scenario
 
+    def _add_tables(self, name: str) -> None:
+        """Add the precomputed tables of scenario ``name`` (``models/tables``, read from this
+        instance's models) to railvib's cache, once; if they cannot be read, the prediction
+        computes what it needs (the same values)."""
+        if name in self._with_tables:
+            return
+        self._with_tables.add(name)
+        try:
+            with using_models(self._models):
+                load_scenario(name)
+        except (ValueError, OSError) as error:
+            self._log(f"the precomputed tables of scenario {name!r} were not read: {error}")
+
     def _read_unevenness(self, value: str):
         """The spectrum ``value`` names, read when first set (the files may not outlive the
         instance) or when a restored FMU state brings a value this instance never read."""
@@ -618,6 +635,7 @@ class RailVibModel:
             return self._case_of[1]
         values = self._values
         scenario = self._scenario(values["scenario"])
+        self._add_tables(values["scenario"])
         soil = self._soil(values["soil"])
         case = fmu_case(
             scenario=scenario if soil is None else dataclasses.replace(scenario, soil=soil),

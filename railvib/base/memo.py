@@ -244,7 +244,7 @@ class Cache:
                 for name in data.files:
                     key = name[len(_KEY_PREFIX) :]
                     if name.startswith(_KEY_PREFIX) and key not in self._entries:
-                        self._store(key, np.array(data[name]))
+                        self._store(key, data[name])  # read afresh: nothing else holds it
                         count += 1
         except (OSError, ValueError, zipfile.BadZipFile) as error:
             raise ValueError(f"{path}: not a table file written by railvib ({error})") from None

@@ -429,19 +429,23 @@ def load_vehicle(name: str) -> Vehicle:
     return _vehicle(_read(path), path)
 
 
-def load_scenario(name: str) -> Scenario:
+def load_scenario(name: str, *, tables: bool = True) -> Scenario:
     """Load the scenario ``models/scenarios/<name>.toml`` with the models it refers to.
 
     The result is memoised per scenario file and the contents of every file it was built from:
     loading again returns the same (immutable) object until one of those files changes. The
     scenario's precomputed soil tables (``models/tables/<name>.npz``, written by
     ``build_fmu.py``; see :mod:`railvib.io.scenario_tables`) are added to railvib's cache if they
-    exist and were made by this soil code.
+    exist and were made by this soil code (once per scenario read).
 
     Parameters
     ----------
     name : str
         Name of the scenario, e.g. ``"standard"`` or ``"site_w"``.
+    tables : bool
+        Add the scenario's precomputed tables (default); False reads the models only (the FMU
+        reads every scenario when it starts, and the tables of the one it runs when it first
+        predicts: a second call with True adds them then).
 
     Returns
     -------
@@ -458,11 +462,15 @@ def load_scenario(name: str) -> Scenario:
     key = ("scenario file", path)
     cached = CACHE.get(key)
     if cached is not None and all(_contents(used) == data for used, data in cached[0]):
-        return cached[1]
-    reader = _Reader()
-    scenario = _scenario(reader(path), path, reader)
-    CACHE.put(key, (tuple(reader.contents.items()), scenario))
-    load_scenario_tables(path)
+        scenario = cached[1]
+    else:
+        reader = _Reader()
+        scenario = _scenario(reader(path), path, reader)
+        CACHE.put(key, (tuple(reader.contents.items()), scenario))
+    loaded = ("scenario tables", path)  # the scenario read when they were last added
+    if tables and CACHE.get(loaded) is not scenario:
+        load_scenario_tables(path)
+        CACHE.put(loaded, scenario)
     return scenario
 
 
