@@ -82,10 +82,11 @@ def test_the_reference_refinement_is_reached_through_the_case_only():
 
 
 def test_a_prediction_imports_no_filter_fit_draw_or_spline_package(tmp_path):
-    """An FMU's first step needs numpy, scipy.special, sparse and fft: scipy.signal (with the
-    scipy.stats it imports), optimize, interpolate, integrate and linalg, and asyncio are
-    imported only where railvib filters, fits, draws, splines, solves a footing or runs a
-    cluster (together about a third of a fresh process's import time)."""
+    """An FMU's first step needs numpy, scipy.special and (for some soils) scipy.sparse:
+    scipy.signal (with the scipy.stats it imports), optimize, interpolate, integrate, linalg
+    and fft, multiprocessing and asyncio are imported only where railvib filters, fits, draws,
+    splines, solves a footing, makes a signal or runs processes or a cluster (together about a
+    third of a fresh process's import time)."""
     import subprocess
     import sys
 
@@ -94,7 +95,7 @@ def test_a_prediction_imports_no_filter_fit_draw_or_spline_package(tmp_path):
         "railvib.predict(scenario='standard', speed=30.0, distance=10.0, support='winkler',"
         " grid=railvib.BandGrid(points_per_band=2))\n"
         "heavy = ('scipy.signal', 'scipy.stats', 'scipy.optimize', 'scipy.interpolate',"
-        " 'scipy.integrate', 'scipy.linalg', 'asyncio')\n"
+        " 'scipy.integrate', 'scipy.linalg', 'scipy.fft', 'multiprocessing', 'asyncio')\n"
         "print([name for name in heavy if name in sys.modules])\n"
     )
     run = subprocess.run(

@@ -3,8 +3,12 @@ a scipy.sparse matrix: no scipy.interpolate, whose import a process's start can 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy import sparse
+
+if TYPE_CHECKING:
+    from scipy import sparse
 
 __all__ = ["geometric_lagrange"]
 
@@ -16,6 +20,8 @@ def geometric_lagrange(grid: np.ndarray, x: np.ndarray, points: int = 4) -> spar
     smooth in ln x: about the ``points``-th derivative times (ln of the grid's ratio)^points.
     Used for the soil's remainder between nodes (:mod:`railvib.physics.soil._spectral`) and
     the track's K_T between frequencies (:mod:`railvib.engine.sources`)."""
+    from scipy import sparse  # deferred: not every process's first prediction interpolates
+
     step = np.log(grid[1] / grid[0])
     position = np.log(np.clip(x, grid[0], grid[-1]) / grid[0]) / step
     start = np.clip(np.floor(position).astype(int) - (points // 2 - 1), 0, grid.size - points)

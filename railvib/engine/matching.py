@@ -14,7 +14,6 @@ none: at 1 m/s the padded FFT would have 3.7 million points in each of the 12 it
 from __future__ import annotations
 
 import numpy as np
-from scipy import fft
 
 from ..physics.bands import BandGrid, _band_energies
 
@@ -104,6 +103,8 @@ def match_bands(spectrum, f, grid, target, fade, fs):
     padding = analysis_padding(n_decimated * k / fs, grid)
     n_pad = padding * n_decimated
     if padding < ANALYSIS_PADDING:  # a long record: an FFT length of small prime factors
+        from scipy import fft  # deferred: a prediction needs no scipy.fft
+
         n_pad = fft.next_fast_len(n_pad, real=True)
     f_pad = np.fft.rfftfreq(n_pad, k / fs)
     steps = gain_steps(f, grid)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import inspect
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -398,6 +397,9 @@ def _one_record(arguments: tuple) -> np.ndarray:
 
 def _records(first, seeds, signal_arguments, workers, progress) -> np.ndarray:
     """The records of all seeds (:func:`_rows`), stacked (n_seeds, n_rows, n_samples)."""
+    # deferred: multiprocessing's import is no part of a start that assesses nothing
+    from concurrent.futures import ProcessPoolExecutor
+
     records = [_rows(first)]
     _report(1, len(seeds), progress)
     rest = [(s, signal_arguments) for s in seeds[1:]]

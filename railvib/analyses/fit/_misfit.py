@@ -19,13 +19,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import sparse
 
 from ...io.transfer_data import QUANTITY_ORDER, DispersionData, TransferData
 from ...physics.soil import GRID_QUADRATURE, GridQuadrature, point_load_integrals
 from ._parameters import SoilSpace
+
+if TYPE_CHECKING:
+    from scipy import sparse
 
 BAND_POINTS = 7
 #: Relative std of a measured phase velocity where the file gives none.
@@ -125,6 +128,8 @@ def build_problem(
     quadrature: GridQuadrature = GRID_QUADRATURE,
 ) -> Problem:
     """The problem of fitting ``data`` (only the ``rows`` given, default all) in ``space``."""
+    from scipy import sparse  # deferred: an FMU's start imports this module, fits nothing
+
     rows = np.arange(data.level.size) if rows is None else np.asarray(rows)
     union, needed = _evaluation_frequencies(data)
     needed = [needed[i] for i in rows]

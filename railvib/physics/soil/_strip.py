@@ -46,7 +46,6 @@ Method
 from __future__ import annotations
 
 import numpy as np
-from scipy import sparse
 
 from ...base.numerics import Quadrature
 from ._cache import cache_key, transfer_cache
@@ -288,6 +287,8 @@ def _far_weights(xi_y, nodes, width, gauss, first) -> np.ndarray:
     K[i, (n, g)] for a block of rows times the sparse matrix S[(n, g), m] = w_g L_m(ξ_(n,g))
     give the block's weights.
     """
+    from scipy import sparse  # deferred: not every process's first prediction needs it
+
     count = nodes.size
     points, gauss_weights = np.polynomial.legendre.leggauss(gauss)
     left, right = nodes[:-1], nodes[1:]
