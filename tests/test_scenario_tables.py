@@ -62,6 +62,28 @@ def test_results_with_tables_equal_those_computed_bit_for_bit(models):
     }
 
 
+def test_a_scenario_read_without_tables_gets_them_at_the_next_load(models, monkeypatch):
+    """load_scenario(tables=False) (the FMU's start) reads the models only; the next call
+    with tables adds the file's tables, to the same scenario object, and only once."""
+    _write(models)
+    railvib.clear_caches()
+
+    def tables_held() -> set[str]:
+        return {key for key in CACHE._entries if isinstance(key, str)}
+
+    with using_models(models):
+        scenario = load_scenario("standard", tables=False)
+        assert tables_held() == set()
+        assert load_scenario("standard") is scenario
+        held = tables_held()
+        assert any(key.startswith("strip_table-") for key in held)
+        reads = []
+        monkeypatch.setattr(CACHE, "load", lambda *a, **k: reads.append(a) or 0)
+        assert load_scenario("standard") is scenario
+        assert load_scenario("standard", tables=False) is scenario
+    assert reads == [] and tables_held() == held
+
+
 def test_tables_are_rewritten_only_when_stale(models):
     path, written = _write(models)
     assert written
