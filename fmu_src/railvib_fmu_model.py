@@ -83,10 +83,10 @@ from railvib.engine.signal import passage_signal_case
 from railvib.io.buildings import load_building
 from railvib.io.models import (
     ENVIRONMENT_VARIABLE,
-    list_models,
     load_scenario,
     load_soil,
     load_track,
+    model_names,
     using_models,
 )
 from railvib.physics.bands import band_centres
@@ -166,7 +166,7 @@ def load_scenarios(folder: Path | None) -> dict:
     runs when it first predicts (:meth:`RailVibModel._add_tables`)."""
     with using_models(folder):
         scenarios: dict[str, object] = {}
-        for name in sorted(list_models()["scenarios"]):
+        for name in model_names("scenarios"):
             try:
                 scenarios[name] = load_scenario(name, tables=False)
             except (ValueError, OSError) as error:

@@ -17,7 +17,9 @@ from railvib.io.models import (
     load_soil,
     load_track,
     load_vehicle,
+    model_names,
     models_directory,
+    using_models,
 )
 from railvib.physics.building import Building
 from railvib.physics.irregularity import IrregularitySpectra
@@ -111,6 +113,20 @@ def test_listing_covers_every_folder_of_models():
     for kind in folders - {"tables", "__pycache__"}:
         files = {path.stem for path in (models_directory() / kind).glob("*.toml")}
         assert set(listing[kind]) == files, kind
+
+
+def test_model_names_are_those_of_the_listing_without_reading_a_file(tmp_path):
+    for kind, names in list_models().items():
+        assert model_names(kind) == list(names), kind
+    with pytest.raises(ValueError, match="kind must be one of"):
+        model_names("scenario")
+    # names only: a file that is not TOML is named, not read (list_models refuses it)
+    shutil.copytree(SOURCE_MODELS, tmp_path / "models", ignore=shutil.ignore_patterns("tables"))
+    (tmp_path / "models" / "scenarios" / "broken.toml").write_text("not = [toml")
+    with using_models(tmp_path / "models"):
+        assert "broken" in model_names("scenarios")
+        with pytest.raises(ValueError, match="broken"):
+            list_models()
 
 
 def test_every_file_loads():

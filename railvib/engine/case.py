@@ -32,7 +32,7 @@ from ..base.validate import (
     check_range,
     check_real,
 )
-from ..io.models import Scenario, _names, load_scenario, models_directory
+from ..io.models import Scenario, load_scenario, model_names
 from ..physics.bands import BandGrid
 from ..physics.irregularity import IrregularitySpectra
 from ..physics.pulses import ExcitationPoints
@@ -476,7 +476,7 @@ def bundled_scenario(name: object):
 
     if isinstance(name, Scenario):  # already loaded (e.g. by an FMU when it was instantiated)
         return name
-    check_scenario_name(name, _names(models_directory(), "scenarios"))
+    check_scenario_name(name, model_names("scenarios"))
 
     return load_scenario(name)  # read once, until a file changes (railvib's one cache)
 

@@ -65,6 +65,7 @@ __all__ = [
     "Scenario",
     "list_models",
     "load_scenario",
+    "model_names",
     "load_soil",
     "load_track",
     "load_vehicle",
@@ -303,6 +304,20 @@ def list_models() -> dict[str, dict[str, str]]:
             path = directory / kind / f"{name}.toml"
             listing[kind][name] = _description(_read(path), path)
     return listing
+
+
+def model_names(kind: str) -> list[str]:
+    """The names of the models of ``kind`` (one of :data:`LISTED_KINDS`) in
+    :func:`models_directory`, sorted; unlike :func:`list_models`, no file is read.
+
+    Raises
+    ------
+    ValueError
+        For an unknown kind.
+    """
+    if kind not in LISTED_KINDS:
+        raise ValueError(f"kind must be one of {', '.join(LISTED_KINDS)}, got {kind!r}")
+    return _names(models_directory(), kind)
 
 
 def _names(directory: Path, kind: str) -> list[str]:

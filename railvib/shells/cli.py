@@ -233,7 +233,7 @@ def _check_arguments(args: argparse.Namespace) -> None:
 def _predict(args: argparse.Namespace) -> int:
 
     _check_arguments(args)
-    scenario = with_soil(load_scenario(args.scenario), args.soil)
+    scenario = with_soil(load_scenario(args.scenario, tables=False), args.soil)
     speed = train_speed(args, scenario)
     distances = args.distance if args.distance else list(scenario.distances)
     case = prediction_case(
@@ -250,6 +250,7 @@ def _predict(args: argparse.Namespace) -> int:
             **_excitation_options(args),
         }
     )
+    load_scenario(args.scenario)  # its precomputed tables, once the arguments are accepted
     prediction = predict_case(case, progress=sys.stderr.isatty())
     text = _render(prediction, args.format, args.scenario)
     if args.plot is not None:
