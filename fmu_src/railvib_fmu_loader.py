@@ -49,9 +49,9 @@ def load_privately(build: dict, here: str) -> dict:
 
     saved = {name: sys.modules.pop(name) for name in list(sys.modules) if ours(name)}
     sys.path.insert(0, here)
-    # the import makes hundreds of thousands of objects that all live on (classes, functions,
-    # dataclass methods) and would set off full collections that find nothing to free: about
-    # 0.1 s of a first instantiate; the host's setting is restored when the import ends
+    # the import makes tens of thousands of objects that all live on (modules, classes,
+    # functions) and would set off some 80 collections, one of them full, that find little to
+    # free (0.03 s of a first instantiate here); the host's setting is restored afterwards
     collecting = gc.isenabled()
     gc.disable()
     try:
