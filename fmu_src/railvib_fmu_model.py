@@ -20,10 +20,9 @@ When things are computed:
   recomputation; ``realisations`` does not change the signal.
 
 Models and code: an instance reads the scenarios of ITS OWN ``resources/models`` (or of
-``$RAILVIB_MODELS`` if the host sets it) when it is created (the precomputed tables of the
-scenario it runs when it first predicts), and uses the railvib bundled in
-its build, loaded privately by the entry module: never a railvib the host imported, nor another
-build's.
+``$RAILVIB_MODELS`` if the host sets it) when it is created (the tables of the one it runs at
+its first prediction), and uses the railvib bundled in its build, loaded privately by the
+entry module: never a railvib the host imported, nor another build's.
 
 Caching: the instance keeps only the outputs of its last prediction and signal; predictions,
 signals and every table under them are kept by railvib's one cache (per process and build,
@@ -161,9 +160,8 @@ def models_folder(resources: str | None) -> Path | None:
 
 
 def load_scenarios(folder: Path | None) -> dict:
-    """Every scenario in ``folder`` (read now), as ``{name: Scenario or error text}``; without
-    their precomputed tables (about 0.1 s each): an instance adds those of the scenario it
-    runs when it first predicts (:meth:`RailVibModel._add_tables`)."""
+    """Every scenario in ``folder`` (read now), as ``{name: Scenario or error text}``; not their
+    precomputed tables (0.1 s each): see :meth:`RailVibModel._scenario`."""
     with using_models(folder):
         scenarios: dict[str, object] = {}
         for name in model_names("scenarios"):
@@ -482,24 +480,20 @@ class RailVibModel:
         )
 
     def _scenario(self, name: str):
-        """The scenario ``name`` read when the instance was made; ValueError if unknown."""
+        """The scenario ``name`` read when the instance was made; ValueError if unknown. Its
+        precomputed tables (from this instance's models) are added to railvib's cache at the
+        first call; if they cannot be read, the prediction computes the same values."""
         scenario = self._scenarios[check_scenario_name(name, self._scenarios)]
         if isinstance(scenario, str):  # the file is there but broken
             raise ValueError(f"scenario = {name!r} refused: {scenario}")
+        if name not in self._with_tables:
+            self._with_tables.add(name)
+            try:
+                with using_models(self._models):
+                    load_scenario(name)
+            except (ValueError, OSError) as error:
+                self._log(f"the precomputed tables of scenario {name!r} were not read: {error}")
         return scenario
-
-    def _add_tables(self, name: str) -> None:
-        """Add the precomputed tables of scenario ``name`` (``models/tables``, read from this
-        instance's models) to railvib's cache, once; if they cannot be read, the prediction
-        computes what it needs (the same values)."""
-        if name in self._with_tables:
-            return
-        self._with_tables.add(name)
-        try:
-            with using_models(self._models):
-                load_scenario(name)
-        except (ValueError, OSError) as error:
-            self._log(f"the precomputed tables of scenario {name!r} were not read: {error}")
 
     def _read_unevenness(self, value: str):
         """The spectrum ``value`` names, read when first set (the files may not outlive the
@@ -635,7 +629,6 @@ class RailVibModel:
             return self._case_of[1]
         values = self._values
         scenario = self._scenario(values["scenario"])
-        self._add_tables(values["scenario"])
         soil = self._soil(values["soil"])
         case = fmu_case(
             scenario=scenario if soil is None else dataclasses.replace(scenario, soil=soil),

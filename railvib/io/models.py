@@ -300,28 +300,18 @@ def list_models() -> dict[str, dict[str, str]]:
     listing: dict[str, dict[str, str]] = {}
     for kind in LISTED_KINDS:
         listing[kind] = {}
-        for name in _names(directory, kind):
+        for name in model_names(kind, directory):
             path = directory / kind / f"{name}.toml"
             listing[kind][name] = _description(_read(path), path)
     return listing
 
 
-def model_names(kind: str) -> list[str]:
-    """The names of the models of ``kind`` (one of :data:`LISTED_KINDS`) in
-    :func:`models_directory`, sorted; unlike :func:`list_models`, no file is read.
-
-    Raises
-    ------
-    ValueError
-        For an unknown kind.
-    """
+def model_names(kind: str, directory: Path | None = None) -> list[str]:
+    """The names of the models of ``kind`` (in :data:`LISTED_KINDS`, else ValueError) in
+    ``directory`` (default :func:`models_directory`), sorted, without reading a file."""
     if kind not in LISTED_KINDS:
         raise ValueError(f"kind must be one of {', '.join(LISTED_KINDS)}, got {kind!r}")
-    return _names(models_directory(), kind)
-
-
-def _names(directory: Path, kind: str) -> list[str]:
-    folder = directory / kind
+    folder = (directory or models_directory()) / kind
     if not folder.is_dir():
         return []
     return sorted(path.stem for path in folder.glob("*.toml") if _NAME.match(path.stem))
@@ -336,7 +326,7 @@ def _model_path(kind: str, name: object, *, referrer: Path | None = None, key: s
     directory = models_directory()
     path = directory / kind / f"{name}.toml"
     if not _NAME.match(name) or not path.is_file():
-        available = ", ".join(_names(directory, kind)) or "none"
+        available = ", ".join(model_names(kind, directory)) or "none"
         raise ValueError(
             f"{where}unknown {singular} {name!r}; available in {_display(directory / kind)}: "
             f"{available}"
@@ -458,9 +448,8 @@ def load_scenario(name: str, *, tables: bool = True) -> Scenario:
     name : str
         Name of the scenario, e.g. ``"standard"`` or ``"site_w"``.
     tables : bool
-        Add the scenario's precomputed tables (default); False reads the models only (the FMU
-        reads every scenario when it starts, and the tables of the one it runs when it first
-        predicts: a second call with True adds them then).
+        Add the scenario's precomputed tables (default); False reads the models only (the FMU's
+        start: a later call with True adds them, for the scenario it runs).
 
     Returns
     -------
