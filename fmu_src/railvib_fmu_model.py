@@ -20,9 +20,9 @@ When things are computed:
   recomputation; ``realisations`` does not change the signal.
 
 Models and code: an instance reads the scenarios of ITS OWN ``resources/models`` (or of
-``$RAILVIB_MODELS`` if the host sets it) when it is created, and uses the railvib bundled in
-its build, loaded privately by the entry module: never a railvib the host imported, nor another
-build's.
+``$RAILVIB_MODELS`` if the host sets it) when it is created (the tables of the one it runs at
+its first prediction), and uses the railvib bundled in its build, loaded privately by the
+entry module: never a railvib the host imported, nor another build's.
 
 Caching: the instance keeps only the outputs of its last prediction and signal; predictions,
 signals and every table under them are kept by railvib's one cache (per process and build,
@@ -82,10 +82,10 @@ from railvib.engine.signal import passage_signal_case
 from railvib.io.buildings import load_building
 from railvib.io.models import (
     ENVIRONMENT_VARIABLE,
-    list_models,
     load_scenario,
     load_soil,
     load_track,
+    model_names,
     using_models,
 )
 from railvib.physics.bands import band_centres
@@ -160,12 +160,13 @@ def models_folder(resources: str | None) -> Path | None:
 
 
 def load_scenarios(folder: Path | None) -> dict:
-    """Every scenario in ``folder`` (read now), as ``{name: Scenario or error text}``."""
+    """Every scenario in ``folder`` (read now), as ``{name: Scenario or error text}``; not their
+    precomputed tables (0.1 s each): see :meth:`RailVibModel._scenario`."""
     with using_models(folder):
         scenarios: dict[str, object] = {}
-        for name in sorted(list_models()["scenarios"]):
+        for name in model_names("scenarios"):
             try:
-                scenarios[name] = load_scenario(name)
+                scenarios[name] = load_scenario(name, tables=False)
             except (ValueError, OSError) as error:
                 scenarios[name] = str(error)
         return scenarios
@@ -245,6 +246,7 @@ class RailVibModel:
     def _init_model(self) -> None:
         self._models = models_folder(self.resources)
         self._scenarios = load_scenarios(self._models)
+        self._with_tables: set[str] = set()  # the scenarios whose tables were added
         self._roughness = {"paper": "paper"}  # unevenness value -> what predict takes
         self._soils = {"": None}  # soil value -> the soil (None: the scenario's)
         self._buildings = {"": None}  # building value -> the building (None: the free field)
@@ -478,10 +480,19 @@ class RailVibModel:
         )
 
     def _scenario(self, name: str):
-        """The scenario ``name`` read when the instance was made; ValueError if unknown."""
+        """The scenario ``name`` read when the instance was made; ValueError if unknown. Its
+        precomputed tables (from this instance's models) are added to railvib's cache at the
+        first call; if they cannot be read, the prediction computes the same values."""
         scenario = self._scenarios[check_scenario_name(name, self._scenarios)]
         if isinstance(scenario, str):  # the file is there but broken
             raise ValueError(f"scenario = {name!r} refused: {scenario}")
+        if name not in self._with_tables:
+            self._with_tables.add(name)
+            try:
+                with using_models(self._models):
+                    load_scenario(name)
+            except (ValueError, OSError) as error:
+                self._log(f"the precomputed tables of scenario {name!r} were not read: {error}")
         return scenario
 
     def _read_unevenness(self, value: str):
