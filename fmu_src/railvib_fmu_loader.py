@@ -15,7 +15,6 @@ The entry modules (``railvib_fmu.py``, ``railvib_fmu3.py``) never import this fi
 :func:`registry`.
 """
 
-import gc
 import importlib
 import sys
 import types
@@ -49,19 +48,12 @@ def load_privately(build: dict, here: str) -> dict:
 
     saved = {name: sys.modules.pop(name) for name in list(sys.modules) if ours(name)}
     sys.path.insert(0, here)
-    # the import makes tens of thousands of objects that all live on (modules, classes,
-    # functions) and would set off some 80 collections, one of them full, that find little to
-    # free (0.03 s of a first instantiate here); the host's setting is restored afterwards
-    collecting = gc.isenabled()
-    gc.disable()
     try:
         importlib.invalidate_caches()
         slave = importlib.import_module(build.get("slave", "railvib_fmu_slave"))
         slave.import_everything()
         private = {name: sys.modules.pop(name) for name in list(sys.modules) if ours(name)}
     finally:
-        if collecting:
-            gc.enable()
         sys.path.remove(here)
         for name in [name for name in sys.modules if ours(name)]:
             del sys.modules[name]
