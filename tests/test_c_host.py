@@ -27,7 +27,7 @@ pytest.importorskip("pythonfmu", reason="the FMU tests need pythonfmu (pip insta
 pytest.importorskip("pythonfmu3", reason="the FMU tests need pythonfmu3 (pip install -e '.[fmu]')")
 fmpy = pytest.importorskip("fmpy", reason="the FMU tests need fmpy (pip install -e '.[fmu]')")
 
-from fmu_helpers import ROOT, build_fmu, reference  # noqa: E402
+from fmu_helpers import ROOT, reference  # noqa: E402
 
 SOURCES = {fmi: Path(__file__).resolve().parent / "c_host" / f"fmi{fmi}_host.c" for fmi in (2, 3)}
 #: Instance a: 30 m/s (tunable set in initialisation); b: 20 m. Outputs read after 2 steps.
@@ -78,9 +78,8 @@ def host(fmi, tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def unzipped(fmi, tmp_path_factory) -> Path:
-    options = ("--fmi", "3") if fmi == 3 else ()
-    fmu = build_fmu(tmp_path_factory.mktemp("build") / "RailVib.fmu", *options)
+def unzipped(fmi, built_fmu, built_fmu3, tmp_path_factory) -> Path:
+    fmu = built_fmu3 if fmi == 3 else built_fmu  # the session's builds (tests/conftest.py)
     return Path(fmpy.extract(str(fmu), unzipdir=str(tmp_path_factory.mktemp("unzip"))))
 
 

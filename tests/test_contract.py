@@ -12,6 +12,7 @@ has converged: half its refinement is within a tenth of the tolerance of it.
 from __future__ import annotations
 
 import json
+from concurrent.futures import ThreadPoolExecutor
 
 import contract_cases as contract
 
@@ -28,9 +29,15 @@ def pytest_generate_tests(metafunc):
 def test_the_default_bands_are_within_1e_4_of_the_converged_reference(soil, request):
     full = request.config.getoption("--contract")
     form = contract.FULL if full else contract.REDUCED
-    values, default = contract.fresh(soil, 1.0, form)
-    reference, converged = contract.fresh(soil, form["reference"], form)
-    half, _ = contract.fresh(soil, form["reference"] / 2.0, form)
+    refinements = (1.0, form["reference"], form["reference"] / 2.0)
+    # the reduced form's three fresh processes run side by side (each its own process, cold
+    # caches and peak memory as before); the full form's one after the other, so that its
+    # recorded seconds and peaks (2-3 GB each) are those of a process alone
+    with ThreadPoolExecutor(1 if full else 2) as pool:
+        runs = list(
+            pool.map(lambda refinement: contract.fresh(soil, refinement, form), refinements)
+        )
+    (values, default), (reference, converged), (half, _) = runs
     errors = contract.errors(values, reference)
     convergence = contract.errors(half, reference)
     record = request.config.getoption("--contract-record")

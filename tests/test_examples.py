@@ -20,7 +20,7 @@ fmpy = pytest.importorskip("fmpy", reason="the examples need fmpy (pip install -
 
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
-from fmu_helpers import ROOT, build_fmu, run_fresh  # noqa: E402
+from fmu_helpers import ROOT, run_fresh  # noqa: E402
 
 EXAMPLES = ROOT / "examples"
 BUILDING_BUILD = EXAMPLES / "building" / "build_building_fmu.py"
@@ -123,8 +123,8 @@ def test_building_refuses_a_bad_parameter(building):
 
 
 @pytest.fixture(scope="module")
-def railvib(tmp_path_factory) -> Path:
-    return build_fmu(tmp_path_factory.mktemp("railvib") / "RailVib.fmu")
+def railvib(built_fmu) -> Path:
+    return built_fmu  # the session's one build (tests/conftest.py)
 
 
 def test_coupled_example_runs_and_the_building_responds_at_its_natural_frequency(

@@ -72,8 +72,8 @@ BUILDING_OUTPUTS |= {"LpA_max": "dB", "KB_Fmax_floor": "1", "VdB_max_floor": "dB
 
 
 @pytest.fixture(scope="module")
-def fmu(tmp_path_factory) -> Path:
-    return build_fmu(tmp_path_factory.mktemp("build") / "RailVib.fmu")
+def fmu(built_fmu) -> Path:
+    return built_fmu  # the session's one build (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")

@@ -33,7 +33,6 @@ from fmu_helpers import (  # noqa: E402
     N_BANDS,
     Slave3,
     assert_outputs_equal,
-    build_fmu,
     outputs,
     reference,
 )
@@ -45,12 +44,8 @@ ARRAYS = ("f_centre", "v_total", "v_dynamic", "v_static", "F_dynamic")
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory) -> dict[int, Path]:
-    folder = tmp_path_factory.mktemp("build3")
-    return {
-        2: build_fmu(folder / "RailVib.fmu"),
-        3: build_fmu(folder / "RailVib-fmi3.fmu", "--fmi", "3"),
-    }
+def fmus(built_fmu, built_fmu3) -> dict[int, Path]:
+    return {2: built_fmu, 3: built_fmu3}  # the session's builds (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")

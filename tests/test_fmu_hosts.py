@@ -37,7 +37,6 @@ pytest.importorskip("fmpy", reason="the FMU tests need fmpy (pip install -e '.[f
 from fmu_helpers import (  # noqa: E402
     DEFAULTS,
     FreshJobs,
-    build_fmu,
     reference,
     signal_arguments,
 )
@@ -83,14 +82,13 @@ CYCLES = {2: 200, 3: 300}
 
 
 @pytest.fixture(scope="module")
-def shipped(tmp_path_factory) -> dict[str, Path]:
+def shipped(built_fmu, built_fmu3, tmp_path_factory) -> dict[str, Path]:
     """RailVib.fmu and RailVib-fmi3.fmu as shipped, another build of each, Building.fmu and
     the coupled system's SSP."""
     import sys
 
     folder = tmp_path_factory.mktemp("shipped")
-    fmu = build_fmu(folder / "RailVib.fmu")
-    fmu3 = build_fmu(folder / "RailVib-fmi3.fmu", "--fmi", "3")
+    fmu, fmu3 = built_fmu, built_fmu3  # the session's builds (tests/conftest.py)
     sys.path.insert(0, str(ROOT / "examples" / "building"))
     sys.path.insert(0, str(ROOT / "examples"))
     from build_building_fmu import build as build_building
