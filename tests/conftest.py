@@ -59,38 +59,54 @@ _SHIPPED = {
 }
 
 
-class _Builds:
-    """The session's FMU builds, made one after the other in a background thread from the
-    first test on, so that they overlap the in-process tests (on two cores each side keeps
-    one); a fixture of :data:`_SHIPPED` waits for its build."""
+class Background:
+    """Slow jobs of the session (FMU builds, fresh-process runs), run one after the other in a
+    background thread from the first test on, so that they overlap the in-process tests (on two
+    cores each side keeps one). ``result(name)`` waits for the job and returns its value (or
+    raises its exception); a job not queued at the start is run when it is asked for.
 
-    def __init__(self, folder: Path, names: list[str]):
-        self._folder = folder
-        self._results: dict[str, Path | BaseException] = {}
-        self._done = {name: threading.Event() for name in names}
-        self._thread = threading.Thread(target=self._run, args=(names,), daemon=True)
+    The jobs are the builds the collected tests need, then those a collected test module
+    offers by a function ``background_jobs(items, config, tmp_path_factory)`` (its collected
+    items) that returns ``{name: callable}``, in collection order.
+    """
+
+    def __init__(self, jobs: dict, folder: Path):
+        self.folder = folder  # where the builds go
+        self._jobs = dict(jobs)
+        self._results: dict = {}
+        self._done = {name: threading.Event() for name in self._jobs}
+        self._thread = threading.Thread(target=self._run, args=(list(self._jobs),), daemon=True)
         self._thread.start()
 
     def _run(self, names: list[str]) -> None:
-        from fmu_helpers import build_fmu
-
         for name in names:
-            file_name, options = _SHIPPED[name]
             try:
-                self._results[name] = build_fmu(self._folder / name / file_name, *options)
-            except BaseException as error:  # noqa: BLE001 - handed to the fixture that waits
-                self._results[name] = error
+                self._results[name] = (True, self._jobs[name]())
+            except BaseException as error:  # noqa: BLE001 - raised by result()
+                self._results[name] = (False, error)
             self._done[name].set()
 
-    def get(self, name: str) -> Path:
-        if name not in self._done:  # not foreseen at the session's start: built now
+    def result(self, name: str, job=None):
+        if name not in self._done:  # not foreseen at the session's start: run now
+            self._jobs[name] = job
             self._done[name] = threading.Event()
             self._run([name])
         self._done[name].wait()
-        result = self._results[name]
-        if isinstance(result, BaseException):
-            raise result
-        return result
+        ok, value = self._results[name]
+        if not ok:
+            raise value
+        return value
+
+
+def _build_job(name: str, folder: Path):
+    file_name, options = _SHIPPED[name]
+
+    def build() -> Path:
+        from fmu_helpers import build_fmu
+
+        return build_fmu(folder / name / file_name, *options)
+
+    return build
 
 
 def _prepare_tables() -> None:
@@ -116,30 +132,40 @@ def _prepare_tables() -> None:
 
 
 @pytest.fixture(scope="session", autouse=True)
-def _shipped_builds(request, tmp_path_factory):
-    """Starts the builds the session's collected tests need (none: nothing is built)."""
-    needed = {name for item in request.session.items for name in item.fixturenames}
+def background(request, tmp_path_factory) -> Background:
+    """The session's :class:`Background` jobs, started at the first test."""
+    items = request.session.items
+    needed = {name for item in items for name in item.fixturenames}
     names = [name for name in _SHIPPED if name in needed]
     if importlib.util.find_spec("fmpy") is None:  # the FMU tests skip
         names = []
     if names:
         _prepare_tables()
-    return _Builds(tmp_path_factory.mktemp("shipped"), names)
+    folder = tmp_path_factory.mktemp("shipped")
+    jobs = {name: _build_job(name, folder) for name in names}
+    modules: dict = {}
+    for item in items:
+        modules.setdefault(item.module, []).append(item)
+    for module, collected in modules.items():
+        offer = getattr(module, "background_jobs", None)
+        if offer is not None:
+            jobs.update(offer(collected, request.config, tmp_path_factory))
+    return Background(jobs, folder)
 
 
 @pytest.fixture(scope="session")
-def built_fmu(_shipped_builds) -> Path:
+def built_fmu(background) -> Path:
     """RailVib.fmu (FMI 2.0) as ``build_fmu.py`` makes it, outside the source tree: built once
     per session for every module that runs it as shipped (test_fmu, test_fmu3, test_fmu_hosts,
     test_c_host, test_examples, test_sweep, test_dask_runs). No test changes the file: a test
     that needs a changed FMU writes a copy of its own."""
     pytest.importorskip("fmpy")
-    return _shipped_builds.get("built_fmu")
+    return background.result("built_fmu", _build_job("built_fmu", background.folder))
 
 
 @pytest.fixture(scope="session")
-def built_fmu3(_shipped_builds) -> Path:
+def built_fmu3(background) -> Path:
     """RailVib-fmi3.fmu (FMI 3.0, ``build_fmu.py --fmi 3``), built once per session like
     :func:`built_fmu`."""
     pytest.importorskip("fmpy")
-    return _shipped_builds.get("built_fmu3")
+    return background.result("built_fmu3", _build_job("built_fmu3", background.folder))

@@ -12,7 +12,6 @@ has converged: half its refinement is within a tenth of the tolerance of it.
 from __future__ import annotations
 
 import json
-from concurrent.futures import ThreadPoolExecutor
 
 import contract_cases as contract
 
@@ -26,18 +25,34 @@ def pytest_generate_tests(metafunc):
         metafunc.parametrize("soil", names)
 
 
-def test_the_default_bands_are_within_1e_4_of_the_converged_reference(soil, request):
+def _runs(soil: str, form: dict) -> dict:
+    """The three fresh processes of ``soil``'s check (refinement 1, the reference, half the
+    reference): ``{refinement: (bands, figures)}``."""
+    refinements = (1.0, form["reference"], form["reference"] / 2.0)
+    return {refinement: contract.fresh(soil, refinement, form) for refinement in refinements}
+
+
+def background_jobs(items, config, tmp_path_factory) -> dict:
+    """The reduced form's fresh processes, run in the session's background (tests/conftest.py)
+    while other modules' tests run (each its own process: cold caches, its own peak memory).
+    The full form's run in the test, one after the other, so that the recorded seconds and
+    peaks (2-3 GB each) are those of a process alone."""
+    if config.getoption("--contract"):
+        return {}
+    soils = [item.callspec.params["soil"] for item in items if hasattr(item, "callspec")]
+    return {f"contract-{soil}": (lambda soil=soil: _runs(soil, contract.REDUCED)) for soil in soils}
+
+
+def test_the_default_bands_are_within_1e_4_of_the_converged_reference(soil, request, background):
     full = request.config.getoption("--contract")
     form = contract.FULL if full else contract.REDUCED
-    refinements = (1.0, form["reference"], form["reference"] / 2.0)
-    # the reduced form's three fresh processes run side by side (each its own process, cold
-    # caches and peak memory as before); the full form's one after the other, so that its
-    # recorded seconds and peaks (2-3 GB each) are those of a process alone
-    with ThreadPoolExecutor(1 if full else 2) as pool:
-        runs = list(
-            pool.map(lambda refinement: contract.fresh(soil, refinement, form), refinements)
-        )
-    (values, default), (reference, converged), (half, _) = runs
+    if full:
+        runs = _runs(soil, form)
+    else:
+        runs = background.result(f"contract-{soil}", lambda: _runs(soil, form))
+    values, default = runs[1.0]
+    reference, converged = runs[form["reference"]]
+    half, _ = runs[form["reference"] / 2.0]
     errors = contract.errors(values, reference)
     convergence = contract.errors(half, reference)
     record = request.config.getoption("--contract-record")

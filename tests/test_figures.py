@@ -27,18 +27,29 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 UNIT = re.compile(r"_(Hz|1|m|N|N_per_m|m_per_s|m_per_s2|m_per_s_per_N)$")
 
 
-@pytest.fixture(scope="module")
-def quick_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("figures") / "gallery"
+def _quick_run(out: Path) -> subprocess.CompletedProcess:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     env["MPLBACKEND"] = "Agg"
-    result = subprocess.run(
+    return subprocess.run(
         [sys.executable, "-m", "railvib.shells.cli", "figures", "--out", str(out), "--quick",
          "--realisations", "5"],
-        env=env, capture_output=True, text=True, timeout=300,
+        env=env, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
-    return result, out
+
+
+def background_jobs(items, config, tmp_path_factory) -> dict:
+    """The command's run, in a fresh process in the session's background (tests/conftest.py)
+    while other modules' tests run."""
+    out = tmp_path_factory.mktemp("figures") / "gallery"
+    return {"figures-quick": lambda: (_quick_run(out), out)}
+
+
+@pytest.fixture(scope="module")
+def quick_run(background, tmp_path_factory):
+    """The fresh process's result and its folder."""
+    out = tmp_path_factory.mktemp("figures-late") / "gallery"
+    return background.result("figures-quick", lambda: (_quick_run(out), out))
 
 
 def test_figures_command_writes_every_file(quick_run):
