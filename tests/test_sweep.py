@@ -252,11 +252,18 @@ def test_plot_without_matplotlib_is_one_line_and_exit_2(capsys, monkeypatch, tmp
     assert "pip install 'railvib[plot]'" in error[0]
 
 
-def test_fmu_sweep_equals_the_library(built_fmu, tmp_path):
+def test_fmu_sweep_equals_the_library(built_fmu, tmp_path, monkeypatch):
     """The same cases through RailVib.fmu (fmpy, one extraction per worker) give the same
     numbers as railvib.predict."""
     fmu = built_fmu
-    folders = set(Path(tempfile.gettempdir()).glob("railvib-fmu-*"))
+    # a temporary folder of this test's own (the worker processes inherit TMPDIR): another
+    # process's FMU sweep on this machine makes railvib-fmu-* folders in the shared one
+    private = tmp_path / "tmp"
+    private.mkdir()
+    monkeypatch.setenv("TMPDIR", str(private))
+    monkeypatch.setattr(tempfile, "tempdir", None)
+    assert Path(tempfile.gettempdir()) == private
+    folders = set(private.glob("railvib-fmu-*"))
     result = railvib.sweep(
         scenario="standard", speed=SPEEDS, distance=DISTANCES[:1], workers=1, fmu=fmu
     )
@@ -266,7 +273,7 @@ def test_fmu_sweep_equals_the_library(built_fmu, tmp_path):
     for case in result.cases:
         assert_case_equal(result, case, direct(case, points=16), [*FMU_COLUMNS, LOAD_COLUMN])
     # the worker's one extraction folder is removed when the worker closes
-    assert set(Path(tempfile.gettempdir()).glob("railvib-fmu-*")) <= folders
+    assert set(private.glob("railvib-fmu-*")) <= folders
     # soil= sets the FMU's String parameter soil (issue 21), a soil file by its absolute path
     # (a name goes through unchanged: tests/test_fmu.py sets one)
     site = tmp_path / "site.toml"
