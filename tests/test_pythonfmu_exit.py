@@ -87,17 +87,35 @@ def _records(log: Path) -> list[str]:
     return ["\n".join(record) for record in records]
 
 
-@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-@pytest.mark.parametrize("fmi", (2, 3), ids=("pythonfmu", "pythonfmu3"))
-def test_the_workaround_removes_the_wrappers_use_after_free_at_exit(tmp_path, fmi):
+def _runs(folder: Path, fmi: int) -> tuple[dict, dict]:
+    """Both builds of ``fmi``'s tiny slave under valgrind, side by side: (runs, logs)."""
     builds = {
-        "plain": _build(tmp_path / "plain", guarded=False, fmi=fmi),
-        "guarded": _build(tmp_path / "guarded", guarded=True, fmi=fmi),
+        "plain": _build(folder / "plain", guarded=False, fmi=fmi),
+        "guarded": _build(folder / "guarded", guarded=True, fmi=fmi),
     }
-    logs = {name: tmp_path / f"{name}.valgrind.log" for name in builds}
+    logs = {name: folder / f"{name}.valgrind.log" for name in builds}
     with ThreadPoolExecutor(2) as pool:
         futures = {name: pool.submit(_under_valgrind, builds[name], logs[name]) for name in builds}
         runs = {name: future.result() for name, future in futures.items()}
+    return runs, logs
+
+
+def background_jobs(items, config, tmp_path_factory) -> dict:
+    """The builds and valgrind runs of each FMI version, in the session's background
+    (tests/conftest.py) while other modules' tests run."""
+    if shutil.which("valgrind") is None:
+        return {}
+    versions = [item.callspec.params["fmi"] for item in items if hasattr(item, "callspec")]
+    return {
+        f"valgrind-{fmi}": (lambda fmi=fmi: _runs(tmp_path_factory.mktemp(f"exit{fmi}"), fmi))
+        for fmi in versions
+    }
+
+
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+@pytest.mark.parametrize("fmi", (2, 3), ids=("pythonfmu", "pythonfmu3"))
+def test_the_workaround_removes_the_wrappers_use_after_free_at_exit(tmp_path, fmi, background):
+    runs, logs = background.result(f"valgrind-{fmi}", lambda: _runs(tmp_path, fmi))
     for name, run in runs.items():
         assert "done" in run.stdout, (name, run.stdout, run.stderr)
     assert _reads_freed_memory_at_exit(logs["plain"]), "the defect is no longer there"
