@@ -1,4 +1,5 @@
 import importlib.util
+import os
 import sys
 import threading
 from pathlib import Path
@@ -66,8 +67,11 @@ class Background:
     raises its exception); a job not queued at the start is run when it is asked for.
 
     The jobs are the builds the collected tests need, then those a collected test module
-    offers by a function ``background_jobs(items, config, tmp_path_factory)`` (its collected
-    items) that returns ``{name: callable}``, in collection order.
+    offers by a function ``background_jobs(items, config, tmp_path_factory, environment)`` (its
+    collected items) that returns ``{name: callable}``, in collection order. A job's processes
+    get ``environment``, the session's at its start, and a working directory of the job's
+    choice: a test that changes this process's (``monkeypatch.setenv("RAILVIB_MODELS", ...)``,
+    ``chdir``) while a job starts a process must not change what the job runs.
     """
 
     def __init__(self, jobs: dict, folder: Path):
@@ -98,13 +102,13 @@ class Background:
         return value
 
 
-def _build_job(name: str, folder: Path):
+def _build_job(name: str, folder: Path, environment: dict | None = None):
     file_name, options = _SHIPPED[name]
 
     def build() -> Path:
         from fmu_helpers import build_fmu
 
-        return build_fmu(folder / name / file_name, *options)
+        return build_fmu(folder / name / file_name, *options, environment=environment)
 
     return build
 
@@ -142,14 +146,15 @@ def background(request, tmp_path_factory) -> Background:
     if names:
         _prepare_tables()
     folder = tmp_path_factory.mktemp("shipped")
-    jobs = {name: _build_job(name, folder) for name in names}
+    environment = dict(os.environ)
+    jobs = {name: _build_job(name, folder, environment) for name in names}
     modules: dict = {}
     for item in items:
         modules.setdefault(item.module, []).append(item)
     for module, collected in modules.items():
         offer = getattr(module, "background_jobs", None)
         if offer is not None:
-            jobs.update(offer(collected, request.config, tmp_path_factory))
+            jobs.update(offer(collected, request.config, tmp_path_factory, environment))
     return Background(jobs, folder)
 
 

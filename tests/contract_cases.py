@@ -97,19 +97,23 @@ print(json.dumps({"seconds": seconds, "peak_bytes": peak}))
 """
 
 
-def fresh(name: str, refinement: float, form: dict) -> tuple[dict[str, np.ndarray], dict]:
-    """:func:`bands` in a fresh process (cold caches, its own peak memory): the bands and
-    ``{"seconds", "peak_bytes"}``."""
+def fresh(
+    name: str, refinement: float, form: dict, *, environment: dict | None = None
+) -> tuple[dict[str, np.ndarray], dict]:
+    """:func:`bands` in a fresh process (cold caches, its own peak memory; ``environment``,
+    default this process's): the bands and ``{"seconds", "peak_bytes"}``."""
     with tempfile.TemporaryDirectory(prefix="contract_") as folder:
         output = Path(folder) / "bands.npz"
         distance = ",".join(repr(x) for x in form["distance"])
-        environment = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+        environment = dict(os.environ if environment is None else environment)
+        environment["OPENBLAS_NUM_THREADS"] = "1"
         completed = subprocess.run(
             [sys.executable, "-c", _FRESH, str(Path(__file__).parent), name, repr(refinement)]
             + [repr(form["f_max"]), str(output), distance],
             capture_output=True,
             text=True,
             env=environment,
+            cwd=folder,
             check=False,
         )
         if completed.returncode != 0:

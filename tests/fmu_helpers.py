@@ -190,12 +190,13 @@ def runner_arguments(fmu: Path, start_values: dict, *, stop_time: float = 1.0) -
     return arguments
 
 
-def build_fmu(destination: Path, *options: str) -> Path:
+def build_fmu(destination: Path, *options: str, environment: dict | None = None) -> Path:
     """Build the FMU at ``destination`` with ``build_fmu.py`` (and ``options``) in a separate
-    process."""
+    process (with ``environment``, default this process's)."""
     completed = subprocess.run(
         [sys.executable, str(BUILD_SCRIPT), "--dest", str(destination), *options],
         cwd=ROOT,
+        env=environment,
         capture_output=True,
         text=True,
         timeout=300,

@@ -25,14 +25,17 @@ def pytest_generate_tests(metafunc):
         metafunc.parametrize("soil", names)
 
 
-def _runs(soil: str, form: dict) -> dict:
+def _runs(soil: str, form: dict, environment: dict | None = None) -> dict:
     """The three fresh processes of ``soil``'s check (refinement 1, the reference, half the
     reference): ``{refinement: (bands, figures)}``."""
     refinements = (1.0, form["reference"], form["reference"] / 2.0)
-    return {refinement: contract.fresh(soil, refinement, form) for refinement in refinements}
+    return {
+        refinement: contract.fresh(soil, refinement, form, environment=environment)
+        for refinement in refinements
+    }
 
 
-def background_jobs(items, config, tmp_path_factory) -> dict:
+def background_jobs(items, config, tmp_path_factory, environment) -> dict:
     """The reduced form's fresh processes, run in the session's background (tests/conftest.py)
     while other modules' tests run (each its own process: cold caches, its own peak memory).
     The full form's run in the test, one after the other, so that the recorded seconds and
@@ -40,7 +43,10 @@ def background_jobs(items, config, tmp_path_factory) -> dict:
     if config.getoption("--contract"):
         return {}
     soils = [item.callspec.params["soil"] for item in items if hasattr(item, "callspec")]
-    return {f"contract-{soil}": (lambda soil=soil: _runs(soil, contract.REDUCED)) for soil in soils}
+    return {
+        f"contract-{soil}": (lambda soil=soil: _runs(soil, contract.REDUCED, environment))
+        for soil in soils
+    }
 
 
 def test_the_default_bands_are_within_1e_4_of_the_converged_reference(soil, request, background):

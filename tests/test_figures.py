@@ -27,22 +27,22 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 UNIT = re.compile(r"_(Hz|1|m|N|N_per_m|m_per_s|m_per_s2|m_per_s_per_N)$")
 
 
-def _quick_run(out: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
+def _quick_run(out: Path, environment: dict | None = None) -> subprocess.CompletedProcess:
+    env = dict(os.environ if environment is None else environment)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     env["MPLBACKEND"] = "Agg"
     return subprocess.run(
         [sys.executable, "-m", "railvib.shells.cli", "figures", "--out", str(out), "--quick",
          "--realisations", "5"],
-        env=env, capture_output=True, text=True, timeout=600,
+        env=env, cwd=out.parent, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
 
 
-def background_jobs(items, config, tmp_path_factory) -> dict:
+def background_jobs(items, config, tmp_path_factory, environment) -> dict:
     """The command's run, in a fresh process in the session's background (tests/conftest.py)
     while other modules' tests run."""
     out = tmp_path_factory.mktemp("figures") / "gallery"
-    return {"figures-quick": lambda: (_quick_run(out), out)}
+    return {"figures-quick": lambda: (_quick_run(out, environment), out)}
 
 
 @pytest.fixture(scope="module")

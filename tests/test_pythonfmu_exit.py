@@ -36,7 +36,7 @@ WORKAROUND = HERE.parent.parent / "fmu_src" / "railvib_fmu_host.py"
 TINY = {2: ("pythonfmu", "tiny_slave.py"), 3: ("pythonfmu3", "tiny3_slave.py")}
 
 
-def _build(destination: Path, *, guarded: bool, fmi: int = 2) -> Path:
+def _build(destination: Path, *, guarded: bool, fmi: int = 2, environment=None) -> Path:
     destination.mkdir(parents=True)
     files = [WORKAROUND] if guarded else []
     package, script = TINY[fmi]
@@ -47,7 +47,9 @@ def _build(destination: Path, *, guarded: bool, fmi: int = 2) -> Path:
         f"FmuBuilder.build_FMU({str(HERE / script)!r}, dest={str(destination)!r}, "
         f"project_files={[str(f) for f in files]!r})",
     ]
-    subprocess.run(command, check=True, capture_output=True, text=True, cwd=destination)
+    subprocess.run(
+        command, check=True, capture_output=True, text=True, cwd=destination, env=environment
+    )
     return destination / "Tiny.fmu"
 
 
@@ -63,7 +65,13 @@ def _under_valgrind(fmu: Path, log: Path) -> subprocess.CompletedProcess:
     ]
     environment = {"PYTHONMALLOC": "malloc", "PATH": "/usr/bin:/bin"}
     return subprocess.run(
-        command, capture_output=True, text=True, timeout=600, env=environment, check=False
+        command,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=environment,
+        cwd=log.parent,
+        check=False,
     )
 
 
@@ -87,11 +95,11 @@ def _records(log: Path) -> list[str]:
     return ["\n".join(record) for record in records]
 
 
-def _runs(folder: Path, fmi: int) -> tuple[dict, dict]:
+def _runs(folder: Path, fmi: int, environment: dict | None = None) -> tuple[dict, dict]:
     """Both builds of ``fmi``'s tiny slave under valgrind, side by side: (runs, logs)."""
     builds = {
-        "plain": _build(folder / "plain", guarded=False, fmi=fmi),
-        "guarded": _build(folder / "guarded", guarded=True, fmi=fmi),
+        "plain": _build(folder / "plain", guarded=False, fmi=fmi, environment=environment),
+        "guarded": _build(folder / "guarded", guarded=True, fmi=fmi, environment=environment),
     }
     logs = {name: folder / f"{name}.valgrind.log" for name in builds}
     with ThreadPoolExecutor(2) as pool:
@@ -100,14 +108,15 @@ def _runs(folder: Path, fmi: int) -> tuple[dict, dict]:
     return runs, logs
 
 
-def background_jobs(items, config, tmp_path_factory) -> dict:
+def background_jobs(items, config, tmp_path_factory, environment) -> dict:
     """The builds and valgrind runs of each FMI version, in the session's background
     (tests/conftest.py) while other modules' tests run."""
     if shutil.which("valgrind") is None:
         return {}
     versions = [item.callspec.params["fmi"] for item in items if hasattr(item, "callspec")]
+    folders = {fmi: tmp_path_factory.mktemp(f"exit{fmi}") for fmi in versions}
     return {
-        f"valgrind-{fmi}": (lambda fmi=fmi: _runs(tmp_path_factory.mktemp(f"exit{fmi}"), fmi))
+        f"valgrind-{fmi}": (lambda fmi=fmi: _runs(folders[fmi], fmi, environment))
         for fmi in versions
     }
 
