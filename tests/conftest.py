@@ -79,16 +79,26 @@ class Background:
         self._jobs = dict(jobs)
         self._results: dict = {}
         self._done = {name: threading.Event() for name in self._jobs}
+        self._stopped = False
         self._thread = threading.Thread(target=self._run, args=(list(self._jobs),), daemon=True)
         self._thread.start()
 
     def _run(self, names: list[str]) -> None:
         for name in names:
+            if self._stopped:
+                self._results[name] = (False, RuntimeError(f"background job {name!r} not run"))
+                self._done[name].set()
+                continue
             try:
                 self._results[name] = (True, self._jobs[name]())
             except BaseException as error:  # noqa: BLE001 - raised by result()
                 self._results[name] = (False, error)
             self._done[name].set()
+
+    def stop(self) -> None:
+        """Start no further job; wait for the one running (its processes end with it)."""
+        self._stopped = True
+        self._thread.join()
 
     def result(self, name: str, job=None):
         if name not in self._done:  # not foreseen at the session's start: run now
@@ -136,7 +146,7 @@ def _prepare_tables() -> None:
 
 
 @pytest.fixture(scope="session", autouse=True)
-def background(request, tmp_path_factory) -> Background:
+def background(request, tmp_path_factory):
     """The session's :class:`Background` jobs, started at the first test."""
     items = request.session.items
     needed = {name for item in items for name in item.fixturenames}
@@ -150,12 +160,15 @@ def background(request, tmp_path_factory) -> Background:
     jobs = {name: _build_job(name, folder, environment) for name in names}
     modules: dict = {}
     for item in items:
-        modules.setdefault(item.module, []).append(item)
+        if getattr(item, "module", None) is not None:
+            modules.setdefault(item.module, []).append(item)
     for module, collected in modules.items():
         offer = getattr(module, "background_jobs", None)
         if offer is not None:
             jobs.update(offer(collected, request.config, tmp_path_factory, environment))
-    return Background(jobs, folder)
+    jobs_in_background = Background(jobs, folder)
+    yield jobs_in_background
+    jobs_in_background.stop()  # a session stopped early (-x) leaves no job's process behind
 
 
 @pytest.fixture(scope="session")

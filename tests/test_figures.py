@@ -40,7 +40,9 @@ def _quick_run(out: Path, environment: dict | None = None) -> subprocess.Complet
 
 def background_jobs(items, config, tmp_path_factory, environment) -> dict:
     """The command's run, in a fresh process in the session's background (tests/conftest.py)
-    while other modules' tests run."""
+    while other modules' tests run (if a collected test needs it)."""
+    if not any("quick_run" in item.fixturenames for item in items):
+        return {}
     out = tmp_path_factory.mktemp("figures") / "gallery"
     return {"figures-quick": lambda: (_quick_run(out, environment), out)}
 
