@@ -36,7 +36,7 @@ WORKAROUND = HERE.parent.parent / "fmu_src" / "railvib_fmu_host.py"
 TINY = {2: ("pythonfmu", "tiny_slave.py"), 3: ("pythonfmu3", "tiny3_slave.py")}
 
 
-def _build(destination: Path, *, guarded: bool, fmi: int = 2) -> Path:
+def _build(destination: Path, *, guarded: bool, fmi: int = 2, environment=None) -> Path:
     destination.mkdir(parents=True)
     files = [WORKAROUND] if guarded else []
     package, script = TINY[fmi]
@@ -47,7 +47,9 @@ def _build(destination: Path, *, guarded: bool, fmi: int = 2) -> Path:
         f"FmuBuilder.build_FMU({str(HERE / script)!r}, dest={str(destination)!r}, "
         f"project_files={[str(f) for f in files]!r})",
     ]
-    subprocess.run(command, check=True, capture_output=True, text=True, cwd=destination)
+    subprocess.run(
+        command, check=True, capture_output=True, text=True, cwd=destination, env=environment
+    )
     return destination / "Tiny.fmu"
 
 
@@ -63,7 +65,13 @@ def _under_valgrind(fmu: Path, log: Path) -> subprocess.CompletedProcess:
     ]
     environment = {"PYTHONMALLOC": "malloc", "PATH": "/usr/bin:/bin"}
     return subprocess.run(
-        command, capture_output=True, text=True, timeout=600, env=environment, check=False
+        command,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=environment,
+        cwd=log.parent,
+        check=False,
     )
 
 
@@ -87,17 +95,36 @@ def _records(log: Path) -> list[str]:
     return ["\n".join(record) for record in records]
 
 
-@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-@pytest.mark.parametrize("fmi", (2, 3), ids=("pythonfmu", "pythonfmu3"))
-def test_the_workaround_removes_the_wrappers_use_after_free_at_exit(tmp_path, fmi):
+def _runs(folder: Path, fmi: int, environment: dict | None = None) -> tuple[dict, dict]:
+    """Both builds of ``fmi``'s tiny slave under valgrind, side by side: (runs, logs)."""
     builds = {
-        "plain": _build(tmp_path / "plain", guarded=False, fmi=fmi),
-        "guarded": _build(tmp_path / "guarded", guarded=True, fmi=fmi),
+        "plain": _build(folder / "plain", guarded=False, fmi=fmi, environment=environment),
+        "guarded": _build(folder / "guarded", guarded=True, fmi=fmi, environment=environment),
     }
-    logs = {name: tmp_path / f"{name}.valgrind.log" for name in builds}
+    logs = {name: folder / f"{name}.valgrind.log" for name in builds}
     with ThreadPoolExecutor(2) as pool:
         futures = {name: pool.submit(_under_valgrind, builds[name], logs[name]) for name in builds}
         runs = {name: future.result() for name, future in futures.items()}
+    return runs, logs
+
+
+def background_jobs(items, config, tmp_path_factory, environment) -> dict:
+    """The builds and valgrind runs of each FMI version, in the session's background
+    (tests/conftest.py) while other modules' tests run."""
+    if shutil.which("valgrind") is None:
+        return {}
+    versions = [item.callspec.params["fmi"] for item in items if hasattr(item, "callspec")]
+    folders = {fmi: tmp_path_factory.mktemp(f"exit{fmi}") for fmi in versions}
+    return {
+        f"valgrind-{fmi}": (lambda fmi=fmi: _runs(folders[fmi], fmi, environment))
+        for fmi in versions
+    }
+
+
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+@pytest.mark.parametrize("fmi", (2, 3), ids=("pythonfmu", "pythonfmu3"))
+def test_the_workaround_removes_the_wrappers_use_after_free_at_exit(tmp_path, fmi, background):
+    runs, logs = background.result(f"valgrind-{fmi}", lambda: _runs(tmp_path, fmi))
     for name, run in runs.items():
         assert "done" in run.stdout, (name, run.stdout, run.stderr)
     assert _reads_freed_memory_at_exit(logs["plain"]), "the defect is no longer there"
