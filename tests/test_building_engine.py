@@ -86,25 +86,36 @@ def test_weights_are_the_building_transfer_at_the_grid(free_and_house):
     np.testing.assert_allclose(weights[2, 0], transfer.floor_mean_square[0], rtol=1e-12)
 
 
-def test_a_passage_through_the_building_matches_the_predicted_floor():
-    """The dynamic part's floor bands of a passage signal (its band analysis, Parseval) against
-    the prediction's floor bands through the same building: within 2 dB from 5 Hz to 63 Hz.
-    Above, the house's floor modes make |H|² vary by 20 dB inside a band, and one realisation's
-    few strong train lines weight it otherwise than the prediction's average (80 Hz: 3.7 dB)."""
+def test_passages_through_the_building_match_the_predicted_floor_on_average():
+    """The building's filtering of passage signals (their band analysis, Parseval) against the
+    prediction's, floor over ground, from 5 Hz to 63 Hz. The prediction is the expectation over
+    realisations, one signal a realisation: the band energies of 16 seeds are averaged, and each
+    band may be off by 0.25 dB plus three standard errors of the seeds' own spread in it.
+    One seed alone is no check: where the house's floor mode lies inside a band (16, 20 Hz),
+    |H|^2 varies by 20 dB in the band and one realisation's few strong train lines weight it
+    otherwise than the average (one seed's ratio there is off by 0.7-6.5 dB, 1.7-2.1 dB standard
+    deviation; below 13 Hz and at 25-50 Hz by 0.01-0.3 dB)."""
     arguments = {"scenario": "site_w", "speed": SPEED, "distance": 10.0, "building": HOUSE}
-    signal = railvib.passage_signal(**arguments)
     prediction = railvib.predict(**arguments)
-    bands = band_values_from_signal(
-        signal.floor_velocity, signal.sampling_rate, n_fft=8 * signal.floor_velocity.size
-    )
-    ground = band_values_from_signal(
-        signal.velocity, signal.sampling_rate, n_fft=8 * signal.velocity.size
-    )
     keep = (prediction.band_centres > 5.0) & (prediction.band_centres < 70.0)
-    # the signal's floor/ground ratio against the prediction's: the building's filtering
-    ratio_signal = 20 * np.log10(bands[keep] / ground[keep])
+    floor, ground = [], []
+    for seed in range(16):
+        signal = railvib.passage_signal(**arguments, seed=seed)
+        n_fft = 8 * signal.velocity.size
+        floor.append(
+            band_values_from_signal(signal.floor_velocity, signal.sampling_rate, n_fft=n_fft)
+        )
+        ground.append(band_values_from_signal(signal.velocity, signal.sampling_rate, n_fft=n_fft))
+    floor, ground = np.array(floor)[:, keep] ** 2, np.array(ground)[:, keep] ** 2
+    ratio_signals = 10 * np.log10(floor.mean(axis=0) / ground.mean(axis=0))
     ratio_prediction = 20 * np.log10(prediction.floor[keep] / prediction.total[keep])
-    np.testing.assert_allclose(ratio_signal, ratio_prediction, atol=2.0)
+    spread = np.std(10 * np.log10(floor / ground), axis=0, ddof=1)
+    tolerance = 0.25 + 3.0 * spread / np.sqrt(len(floor))
+    assert np.all(np.abs(ratio_signals - ratio_prediction) <= tolerance), (
+        prediction.band_centres[keep],
+        ratio_signals - ratio_prediction,
+        tolerance,
+    )
 
 
 def test_the_room_level_of_a_passage(free_and_house):
