@@ -65,6 +65,7 @@ __all__ = [
     "Scenario",
     "list_models",
     "load_scenario",
+    "model_names",
     "load_soil",
     "load_track",
     "load_vehicle",
@@ -299,14 +300,18 @@ def list_models() -> dict[str, dict[str, str]]:
     listing: dict[str, dict[str, str]] = {}
     for kind in LISTED_KINDS:
         listing[kind] = {}
-        for name in _names(directory, kind):
+        for name in model_names(kind, directory):
             path = directory / kind / f"{name}.toml"
             listing[kind][name] = _description(_read(path), path)
     return listing
 
 
-def _names(directory: Path, kind: str) -> list[str]:
-    folder = directory / kind
+def model_names(kind: str, directory: Path | None = None) -> list[str]:
+    """The names of the models of ``kind`` (in :data:`LISTED_KINDS`, else ValueError) in
+    ``directory`` (default :func:`models_directory`), sorted, without reading a file."""
+    if kind not in LISTED_KINDS:
+        raise ValueError(f"kind must be one of {', '.join(LISTED_KINDS)}, got {kind!r}")
+    folder = (directory or models_directory()) / kind
     if not folder.is_dir():
         return []
     return sorted(path.stem for path in folder.glob("*.toml") if _NAME.match(path.stem))
@@ -321,7 +326,7 @@ def _model_path(kind: str, name: object, *, referrer: Path | None = None, key: s
     directory = models_directory()
     path = directory / kind / f"{name}.toml"
     if not _NAME.match(name) or not path.is_file():
-        available = ", ".join(_names(directory, kind)) or "none"
+        available = ", ".join(model_names(kind, directory)) or "none"
         raise ValueError(
             f"{where}unknown {singular} {name!r}; available in {_display(directory / kind)}: "
             f"{available}"
@@ -429,19 +434,22 @@ def load_vehicle(name: str) -> Vehicle:
     return _vehicle(_read(path), path)
 
 
-def load_scenario(name: str) -> Scenario:
+def load_scenario(name: str, *, tables: bool = True) -> Scenario:
     """Load the scenario ``models/scenarios/<name>.toml`` with the models it refers to.
 
     The result is memoised per scenario file and the contents of every file it was built from:
     loading again returns the same (immutable) object until one of those files changes. The
     scenario's precomputed soil tables (``models/tables/<name>.npz``, written by
     ``build_fmu.py``; see :mod:`railvib.io.scenario_tables`) are added to railvib's cache if they
-    exist and were made by this soil code.
+    exist and were made by this soil code (once per scenario read).
 
     Parameters
     ----------
     name : str
         Name of the scenario, e.g. ``"standard"`` or ``"site_w"``.
+    tables : bool
+        Add the scenario's precomputed tables (default); False reads the models only (the FMU's
+        start: a later call with True adds them, for the scenario it runs).
 
     Returns
     -------
@@ -458,11 +466,15 @@ def load_scenario(name: str) -> Scenario:
     key = ("scenario file", path)
     cached = CACHE.get(key)
     if cached is not None and all(_contents(used) == data for used, data in cached[0]):
-        return cached[1]
-    reader = _Reader()
-    scenario = _scenario(reader(path), path, reader)
-    CACHE.put(key, (tuple(reader.contents.items()), scenario))
-    load_scenario_tables(path)
+        scenario = cached[1]
+    else:
+        reader = _Reader()
+        scenario = _scenario(reader(path), path, reader)
+        CACHE.put(key, (tuple(reader.contents.items()), scenario))
+    loaded = ("scenario tables", path)  # the scenario read when they were last added
+    if tables and CACHE.get(loaded) is not scenario:
+        load_scenario_tables(path)
+        CACHE.put(loaded, scenario)
     return scenario
 
 
