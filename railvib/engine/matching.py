@@ -17,7 +17,7 @@ import numpy as np
 
 from ..physics.bands import BandGrid, _band_energies
 
-__all__ = ["analysis_padding", "band_gain", "gain_steps", "match_bands"]
+__all__ = ["analysis_padding", "balanced_density", "band_gain", "gain_steps", "match_bands"]
 
 #: Largest correction of a band's amplitude by the match: a factor 10 up or down.
 MAX_LOG_GAIN = float(np.log(10.0))
@@ -121,3 +121,54 @@ def match_bands(spectrum, f, grid, target, fade, fs):
         # spectral window) than its target: the gain stops at 1/10 rather than erase the band
         log_gains = np.clip(log_gains, -MAX_LOG_GAIN, MAX_LOG_GAIN)
     return spectrum * band_gain(steps, log_gains), np.exp(log_gains)
+
+
+#: The expected spectrum of a source line on the train's fine grid is its source window's
+#: sinc², cut this many source-line spacings on either side (:func:`balanced_density`).
+LINE_KERNEL_SPACINGS = 8
+
+
+def balanced_density(density, f_lines, source_window, f_fine, sequence, grid, target):
+    """Scale the source lines' ``density`` band by band so that the train's expected band
+    energies are ``target`` (predict's dynamic band energies).
+
+    A source line f_l of the single-axle window T_S reaches the train's fine grid as
+    T_S sinc²((f − f_l) T_S) times |X(f)|² (the axle sequence): its energy falls partly into the
+    neighbouring bands, and a band only one or two source lines wide (1–1.6 Hz at 3 s) gets the
+    energy of its one line only where |X|² peaks under that line's sinc². The expected band
+    energies are linear in the per-band factors α_j of the density:
+
+        E_b = Σ_j α_j M_bj,   M_bj = 2 Σ_{l in band j} d_l ∫_band b sinc²((f − f_l) T_S) |X|² df
+
+    (random phases: no cross terms), solved jointly, α ≥ 0, for E_b / target_b = 1 in the least
+    squares sense (scipy.optimize.nnls); the factors are limited to 1/100 … 100 like the
+    match's gains. The match then corrects the realisation's own scatter, from gains near 1.
+    """
+    lower, upper = grid.edges
+    n_bands = lower.size
+    band_line = np.searchsorted(upper, f_lines, side="right")
+    band_fine = np.searchsorted(upper, f_fine, side="right")
+    band_fine = np.where(f_fine >= lower[0], band_fine, n_bands)
+    df = f_fine[1] - f_fine[0]
+    radius = int(np.ceil(LINE_KERNEL_SPACINGS / (source_window * df)))
+    live = np.flatnonzero((density > 0.0) & (band_line < n_bands))
+    power = np.abs(sequence) ** 2
+    overlap = np.zeros(n_bands * (n_bands + 1))
+    offsets = np.arange(-radius, radius + 1)
+    for part in np.array_split(live, max(1, live.size // 256)):
+        index = np.rint(f_lines[part] / df).astype(int)[:, None] + offsets
+        inside = (index >= 0) & (index < f_fine.size)
+        index = np.clip(index, 0, f_fine.size - 1)
+        kernel = np.sinc((f_fine[index] - f_lines[part][:, None]) * source_window) ** 2
+        weight = 2.0 * df * density[part][:, None] * kernel * power[index]
+        pair = band_fine[index] * n_bands + band_line[part][:, None]
+        overlap += np.bincount(pair[inside], weight[inside], minlength=overlap.size)
+    matrix = overlap.reshape(n_bands + 1, n_bands)[:n_bands] / target[:, None]
+    from scipy.optimize import nnls  # deferred: a prediction needs no scipy.optimize
+
+    alpha = nnls(matrix, np.ones(n_bands))[0]
+    alpha = np.clip(alpha, np.exp(-2 * MAX_LOG_GAIN), np.exp(2 * MAX_LOG_GAIN))
+    scaled = density.copy()
+    inside = band_line < n_bands
+    scaled[inside] *= alpha[band_line[inside]]
+    return scaled, alpha

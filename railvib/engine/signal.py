@@ -121,7 +121,7 @@ from .case import (
     slowest_shear_wave_velocity,
     with_sampling,
 )
-from .matching import match_bands
+from .matching import balanced_density, match_bands
 from .resources import check_signal, signal_bytes
 from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
     SOURCE_LINE_QUADRATURE,
@@ -480,6 +480,11 @@ def _passage(signal: SignalCase) -> PassageSignal:
         axes=(("band centre", case.grid.centres, "Hz"),),
     )
     v_static_1, f_source, arrivals = _single_axle_static(case, w, dynamic, rng)
+    fine = _fine_grid(w)
+    density, _ = balanced_density(
+        arrivals.density, f_source, w.n_source / w.fs, fine[1], fine[2], case.grid, target
+    )
+    arrivals.density = density
     v_dynamic_1 = np.zeros(w.n_axle)
     v_dynamic_1[w.offset : w.offset + w.n_source] = _single_axle_dynamic(
         arrivals,
@@ -492,7 +497,7 @@ def _passage(signal: SignalCase) -> PassageSignal:
         w.fs,
         w.source_start,
     )
-    static, dynamic_part, gains, n_fft = _train(w, v_static_1, v_dynamic_1, case.grid, target)
+    static, dynamic_part, gains, n_fft = _train(w, v_static_1, v_dynamic_1, case.grid, target, fine)
     velocity = static + dynamic_part
     n_diff = _fast_length(w.n_window + 1)
     spectrum = np.fft.rfft(velocity, n=n_diff)
@@ -570,13 +575,19 @@ def _single_axle_static(case: Case, w: _Windows, dynamic, rng: np.random.Generat
     return v_static_1, f_source, arrivals
 
 
-def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
-    """The train: v(t) = Σ_k v_1(t − T_k), exact fractional delays on the fine grid, and the
-    dynamic part matched to predict's band energies. Returns (static, dynamic, gains, n_fft)."""
-    fs = w.fs
+def _fine_grid(w: _Windows) -> tuple[int, np.ndarray, np.ndarray]:
+    """The whole passage's FFT length, its lines (Hz) and the axle sequence X on them."""
     n_fft = _fast_length(w.n_window)
-    f_fine = np.fft.rfftfreq(n_fft, 1.0 / fs)
-    sequence = _axle_sequence(f_fine, w.arrivals)
+    f_fine = np.fft.rfftfreq(n_fft, 1.0 / w.fs)
+    return n_fft, f_fine, _axle_sequence(f_fine, w.arrivals)
+
+
+def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target, fine):
+    """The train: v(t) = Σ_k v_1(t − T_k), exact fractional delays on the fine grid ``fine``
+    (:func:`_fine_grid`), and the dynamic part matched to predict's band energies. Returns
+    (static, dynamic, gains, n_fft)."""
+    fs = w.fs
+    n_fft, f_fine, sequence = fine
     parts = np.stack([v_static_1, v_dynamic_1])
     spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
     fade = _fade(w.n_window, int(round(w.margin * fs)))
