@@ -2,7 +2,10 @@ r"""Spectrum matching of a passage's dynamic loads (:mod:`railvib.engine.signal`
 
 The train's dynamic spectrum is multiplied by a gain that is constant inside each band, with
 smooth steps at the edges (:func:`band_gain`), iterated until the band analysis of the faded
-signal gives predict's dynamic band energies (:func:`match_bands`).
+signal gives predict's dynamic band energies (:func:`match_bands`). Before, the source lines'
+density is scaled per band so that the train's expected band energies are predict's
+(:func:`balanced_density`), and a band narrower than ``FEW_LINES`` source lines has its
+single-axle part scaled as a whole before its gain moves (:func:`match_bands`).
 
 The analysis integrates |V|² of the faded signal over each band on a zero-padded FFT grid. A
 short window (a fast train) is padded 8 times, so that its narrowest band (0.23 Hz wide at
@@ -17,7 +20,14 @@ import numpy as np
 
 from ..physics.bands import BandGrid, _band_energies
 
-__all__ = ["analysis_padding", "balanced_density", "band_gain", "gain_steps", "match_bands"]
+__all__ = [
+    "analysis_padding",
+    "balanced_density",
+    "band_gain",
+    "few_line_bands",
+    "gain_steps",
+    "match_bands",
+]
 
 #: Largest correction of a band's amplitude by the match: a factor 10 up or down.
 MAX_LOG_GAIN = float(np.log(10.0))
@@ -78,7 +88,7 @@ def band_gain(steps: tuple[np.ndarray, np.ndarray], log_gains: np.ndarray) -> np
     return np.exp(below + s * (log_gains[edge] - below))
 
 
-def match_bands(spectrum, f, grid, target, fade, fs):
+def match_bands(spectrum, f, grid, target, fade, fs, parts=None):
     """Filter ``spectrum`` (rfft lines at ``f``) so that its band energies become ``target``.
 
     The band energies are those the analysis sees: E_b = 2 ∫_band |V|² df of the continuous
@@ -87,6 +97,19 @@ def match_bands(spectrum, f, grid, target, fade, fs):
     The gain is constant inside each band with smooth steps at the edges (:func:`band_gain`);
     its values are found by fixed-point iteration (a line near an edge also feeds the
     neighbouring band). Returns the filtered spectrum and the gain per band.
+
+    ``parts`` = (bands, spectra): the train spectra of the single-axle parts of the bands only
+    a few source lines wide (:func:`few_line_bands`; included in ``spectrum``). Such a band
+    holds one or two random-phase lines, its energy scatters far from ``target``, and a gain
+    stepping on the fine grid would then jump by a factor 20-40 at its edge: a step sharper
+    than the record's resolution (0.1 Hz at 10 s) that leaks the strong band into the weak one
+    (the 1.25 Hz band 3x its target beside the 1.6 Hz band, standard scenario, 160 km/h,
+    seed 4). There the part itself is scaled, a_b ← a_b sqrt(target_b / E_b) in the same
+    iteration (limited like the gains): its lines keep their own smooth spectral shapes (the
+    source window's sinc tails and the envelope), so the overlap of neighbouring parts is
+    the physical one. The parts alone cannot give every band to 1 % (neighbouring parts
+    overlap), so after ``MATCH_ITERATIONS`` the gains of all bands take over, from a residual
+    near 1, i.e. without a large step. The reported gain is a_b times the gain.
 
     An unpadded analysis of a long record integrates the continuous spectrum from its own
     lines: at 1 m/s (site W, 30 m, seeds 1 and 2; 100 lines in the narrowest band) the matched
@@ -109,9 +132,13 @@ def match_bands(spectrum, f, grid, target, fade, fs):
     f_pad = np.fft.rfftfreq(n_pad, k / fs)
     steps = gain_steps(f, grid)
     log_gains = np.zeros(grid.centres.size)
-    for _ in range(MATCH_ITERATIONS):
+    few, part_spectra = parts if parts is not None else ([], np.zeros((0, f.size)))
+    few = np.asarray(few, dtype=int)
+    scale = np.ones(few.size)
+    for iteration in range(2 * MATCH_ITERATIONS if few.size else MATCH_ITERATIONS):
         gain = band_gain(steps, log_gains)
-        signal = np.fft.irfft(spectrum * gain, n=n_fft)[:n_window] * fade
+        scaled = spectrum + (scale - 1.0) @ part_spectra
+        signal = np.fft.irfft(scaled * gain, n=n_fft)[:n_window] * fade
         padded = np.fft.rfft(signal[::k], n=n_pad) * (k / fs)
         energy = _band_energies(f_pad, np.abs(padded) ** 2, grid._numbers)
         if not np.all(energy > 0.0):
@@ -120,7 +147,13 @@ def match_bands(spectrum, f, grid, target, fade, fs):
         # a band far below its neighbours may hold more of their leakage (the finite record's
         # spectral window) than its target: the gain stops at 1/10 rather than erase the band
         log_gains = np.clip(log_gains, -MAX_LOG_GAIN, MAX_LOG_GAIN)
-    return spectrum * band_gain(steps, log_gains), np.exp(log_gains)
+        if iteration < MATCH_ITERATIONS:  # first the parts, then the gains on what is left
+            scale = np.exp(np.clip(np.log(scale) + log_gains[few], -MAX_LOG_GAIN, MAX_LOG_GAIN))
+            log_gains[few] = 0.0
+    gains = np.exp(log_gains)
+    gains[few] *= scale
+    scaled = spectrum + (scale - 1.0) @ part_spectra
+    return scaled * band_gain(steps, log_gains), gains
 
 
 #: The expected spectrum of a source line on the train's fine grid is its source window's
@@ -172,3 +205,13 @@ def balanced_density(density, f_lines, source_window, f_fine, sequence, grid, ta
     inside = band_line < n_bands
     scaled[inside] *= alpha[band_line[inside]]
     return scaled, alpha
+
+
+#: A band narrower than this many source-line spacings has its single-axle part scaled as a
+#: whole by the match instead of a gain (:func:`match_bands`).
+FEW_LINES = 1.5
+
+
+def few_line_bands(grid: BandGrid, source_window: float) -> set[int]:
+    """The bands narrower than ``FEW_LINES`` lines of a source window ``source_window`` s long."""
+    return {int(b) for b in np.flatnonzero(grid.widths * source_window < FEW_LINES)}

@@ -47,7 +47,11 @@ The signal is built for one axle and then for the train:
    gain that is constant inside each band (smooth steps at the edges, :mod:`.matching`),
    iterated until the band analysis of the faded signal gives predict's dynamic band energies
    (zero-padded 8 times for a record shorter than about 40 s, less for a longer one; the gains
-   are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). A band more
+   are in ``settings["dynamic_band_gains"]``, limited to 1/10 … 10). Before, the lines'
+   density is scaled per band so that the train's expected band energies are predict's
+   (:func:`.matching.balanced_density`); a band narrower than 1.5 source lines has its
+   single-axle part scaled as a whole first, its gain only then (:func:`.matching.match_bands`):
+   a gain step there would leak its strong neighbour into it. A band more
    than some 20 dB below a neighbour's strong train line can stay above its target: the
    analysis of a record a few seconds long leaks that line into it (seen at 100 m/s on the
    site-W soil, 2.5 Hz band; at 160 km/h every band from 1.6 Hz on is matched to 1 %). The
@@ -121,11 +125,12 @@ from .case import (
     slowest_shear_wave_velocity,
     with_sampling,
 )
-from .matching import balanced_density, match_bands
+from .matching import balanced_density, few_line_bands, match_bands
 from .resources import check_signal, signal_bytes
 from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
     SOURCE_LINE_QUADRATURE,
     Arrivals,
+    dynamic_density,
     line_statistics,
     soil_frequencies,
     soil_line_step,
@@ -485,19 +490,13 @@ def _passage(signal: SignalCase) -> PassageSignal:
         arrivals.density, f_source, w.n_source / w.fs, fine[1], fine[2], case.grid, target
     )
     arrivals.density = density
+    few = few_line_bands(case.grid, w.n_source / w.fs)
+    segment, parts = _single_axle_dynamic(arrivals, case, f_source, rng, w, keep=few)
     v_dynamic_1 = np.zeros(w.n_axle)
-    v_dynamic_1[w.offset : w.offset + w.n_source] = _single_axle_dynamic(
-        arrivals,
-        case.points,
-        f_source,
-        case.speed,
-        case.grid,
-        rng,
-        w.n_source,
-        w.fs,
-        w.source_start,
+    v_dynamic_1[w.offset : w.offset + w.n_source] = segment
+    static, dynamic_part, gains, n_fft = _train(
+        w, v_static_1, v_dynamic_1, case.grid, target, fine, parts
     )
-    static, dynamic_part, gains, n_fft = _train(w, v_static_1, v_dynamic_1, case.grid, target, fine)
     velocity = static + dynamic_part
     n_diff = _fast_length(w.n_window + 1)
     spectrum = np.fft.rfft(velocity, n=n_diff)
@@ -582,16 +581,23 @@ def _fine_grid(w: _Windows) -> tuple[int, np.ndarray, np.ndarray]:
     return n_fft, f_fine, _axle_sequence(f_fine, w.arrivals)
 
 
-def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target, fine):
+def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target, fine, band_parts):
     """The train: v(t) = Σ_k v_1(t − T_k), exact fractional delays on the fine grid ``fine``
-    (:func:`_fine_grid`), and the dynamic part matched to predict's band energies. Returns
+    (:func:`_fine_grid`), and the dynamic part matched to predict's band energies (the
+    single-axle ``band_parts`` of the few-line bands scaled as a whole). Returns
     (static, dynamic, gains, n_fft)."""
     fs = w.fs
     n_fft, f_fine, sequence = fine
     parts = np.stack([v_static_1, v_dynamic_1])
     spectra = np.fft.rfft(parts, n=n_fft, axis=-1) * sequence
     fade = _fade(w.n_window, int(round(w.margin * fs)))
-    spectra[1], gains = match_bands(spectra[1], f_fine, grid, target, fade, fs)
+    few = sorted(band_parts)
+    placed = np.zeros((len(few), w.offset + w.n_source))
+    for row, b in enumerate(few):
+        placed[row, w.offset :] = band_parts[b]
+    part_spectra = np.fft.rfft(placed, n=n_fft, axis=-1) * sequence
+    matched = match_bands(spectra[1], f_fine, grid, target, fade, fs, (few, part_spectra))
+    spectra[1], gains = matched
     trains = np.fft.irfft(spectra, n=n_fft, axis=-1)[:, : w.n_window] * fade
     return trains[0], trains[1], gains, n_fft
 
@@ -649,41 +655,15 @@ def _lines(n: int, fs: float, f_top: float) -> np.ndarray:
     return f[f <= f_top]
 
 
-def dynamic_density(
-    track, soil, track_soil, vehicle, irregularities, points, x, grid, speed, support,
-    excitation=None,
-) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """The dynamic loads' single-axle energy density on the band grid, as predict integrates it.
-
-    Returns ``(amplitudes, responses)``: per irregularity type (rows, in the order support,
-    unevenness, stiffness, sleeper) the band amplitude s_b (m, shape (4, n_bands)) and the
-    response |H H_T|² G at the grid nodes (shape (4, n_nodes)), so that predict's dynamic band
-    energy is Σ_type s_b² ∫_band response |X|² df / Δf_b (the nodes linear in between)
-    (:func:`railvib.engine.sources.dynamic_sources` of the case).
+def _single_axle_dynamic(arrivals: Arrivals, case: Case, f, rng, w: _Windows, keep=()):
+    """One axle's dynamic-load velocity over its source window (w.n_source samples from
+    w.source_start), and the parts of the bands ``keep`` (a dict band -> samples, included in
+    the velocity). ``arrivals`` holds the density of the window's lines ``f`` and its bands'
+    arrivals.
     """
-    case = Case(
-        track=track,
-        soil=soil,
-        track_soil=track_soil,
-        support=support,
-        vehicle=vehicle,
-        irregularities=irregularities,
-        points=points,
-        speed=speed,
-        stiffness_scatter=0.0,
-        distance=(float(x),),
-        grid=grid,
-        excitation=excitation,
-    )
-    dynamic = dynamic_sources(case, grid_transfer(case))
-    return dynamic.amplitudes, dynamic.responses[:, 0]
-
-
-def _single_axle_dynamic(arrivals: Arrivals, points, f, speed, grid, rng, n, fs, start):
-    """One axle's dynamic-load velocity over its source window (n samples from ``start``).
-
-    ``arrivals`` holds the density of the window's lines ``f`` and its bands' arrivals.
-    """
+    points, speed, grid = case.points, case.speed, case.grid
+    n, fs, start = w.n_source, w.fs, w.source_start
+    parts = {}
     density, band = arrivals.density, arrivals.band
     phases = np.exp(2j * np.pi * rng.uniform(0.0, 1.0, size=f.size))
     lines = np.sqrt(density) * phases * np.exp(2j * np.pi * f * start)
@@ -712,5 +692,8 @@ def _single_axle_dynamic(arrivals: Arrivals, points, f, speed, grid, rng, n, fs,
         if mean_square <= 0.0:
             continue
         noise = _synthesise(np.where(members, lines, 0.0), n, fs)
-        signal += noise * modulation / np.sqrt(mean_square)
-    return signal
+        part = noise * modulation / np.sqrt(mean_square)
+        if b in keep:
+            parts[int(b)] = part
+        signal += part
+    return signal, parts

@@ -28,11 +28,12 @@ from ..physics.pulses import (
 )
 from ..physics.soil import point_transfer_table
 from .case import Case, slowest_shear_wave_velocity
-from .sources import filter_function, filter_statistics
+from .sources import dynamic_sources, filter_function, filter_statistics, grid_transfer
 
 __all__ = [
     "SOURCE_LINE_QUADRATURE",
     "Arrivals",
+    "dynamic_density",
     "line_filter",
     "line_statistics",
     "soil_frequencies",
@@ -275,3 +276,33 @@ class Arrivals:
             w = weights[:, members]
             self.energy[b] += w.sum(axis=1)
             self.moment[b] += np.sum(w * delay[:, members], axis=1)
+
+
+def dynamic_density(
+    track, soil, track_soil, vehicle, irregularities, points, x, grid, speed, support,
+    excitation=None,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The dynamic loads' single-axle energy density on the band grid, as predict integrates it.
+
+    Returns ``(amplitudes, responses)``: per irregularity type (rows, in the order support,
+    unevenness, stiffness, sleeper) the band amplitude s_b (m, shape (4, n_bands)) and the
+    response |H H_T|² G at the grid nodes (shape (4, n_nodes)), so that predict's dynamic band
+    energy is Σ_type s_b² ∫_band response |X|² df / Δf_b (the nodes linear in between)
+    (:func:`railvib.engine.sources.dynamic_sources` of the case).
+    """
+    case = Case(
+        track=track,
+        soil=soil,
+        track_soil=track_soil,
+        support=support,
+        vehicle=vehicle,
+        irregularities=irregularities,
+        points=points,
+        speed=speed,
+        stiffness_scatter=0.0,
+        distance=(float(x),),
+        grid=grid,
+        excitation=excitation,
+    )
+    dynamic = dynamic_sources(case, grid_transfer(case))
+    return dynamic.amplitudes, dynamic.responses[:, 0]
