@@ -78,6 +78,14 @@ def band_gain(steps: tuple[np.ndarray, np.ndarray], log_gains: np.ndarray) -> np
     return np.exp(below + s * (log_gains[edge] - below))
 
 
+def fast_length(n: int, *, real: bool = False) -> int:
+    """The smallest FFT length >= ``n`` of small prime factors (scipy.fft.next_fast_len; with
+    ``real`` for a real transform)."""
+    from scipy import fft  # deferred: a prediction needs no scipy.fft
+
+    return fft.next_fast_len(n, real=real)
+
+
 def match_bands(spectrum, f, grid, target, fade, fs):
     """Filter ``spectrum`` (rfft lines at ``f``) so that its band energies become ``target``.
 
@@ -103,9 +111,7 @@ def match_bands(spectrum, f, grid, target, fade, fs):
     padding = analysis_padding(n_decimated * k / fs, grid)
     n_pad = padding * n_decimated
     if padding < ANALYSIS_PADDING:  # a long record: an FFT length of small prime factors
-        from scipy import fft  # deferred: a prediction needs no scipy.fft
-
-        n_pad = fft.next_fast_len(n_pad, real=True)
+        n_pad = fast_length(n_pad, real=True)
     f_pad = np.fft.rfftfreq(n_pad, k / fs)
     steps = gain_steps(f, grid)
     log_gains = np.zeros(grid.centres.size)

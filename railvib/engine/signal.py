@@ -117,7 +117,7 @@ from .case import (
     slowest_shear_wave_velocity,
     with_sampling,
 )
-from .matching import match_bands
+from .matching import fast_length, match_bands
 from .resources import check_signal, signal_bytes
 from .source_lines import (  # noqa: F401 - soil_line_step and source_transfer: named here as before
     SOURCE_LINE_QUADRATURE,
@@ -409,13 +409,6 @@ def _check_signal(case: Case, w: _Windows, time: np.ndarray, **parts: np.ndarray
         )
 
 
-def _fast_length(n: int) -> int:
-    """The smallest FFT length >= ``n`` of small prime factors (scipy.fft.next_fast_len)."""
-    from scipy import fft  # deferred: a prediction needs no scipy.fft
-
-    return fft.next_fast_len(n)
-
-
 def _windows(signal: SignalCase) -> _Windows:
     case, fs = signal.case, signal.sampling_rate
     speed, x = case.speed, case.distance[0]
@@ -426,10 +419,10 @@ def _windows(signal: SignalCase) -> _Windows:
     margin = max(RINGING_TIME, MARGIN_DISTANCE / speed)
     start = -half / speed - margin
     arrivals = case.vehicle.axle_offsets / speed
-    n_source = _fast_length(int(np.ceil((2.0 * half / speed + travel + 2 * RINGING_TIME) * fs)))
+    n_source = fast_length(int(np.ceil((2.0 * half / speed + travel + 2 * RINGING_TIME) * fs)))
     offset = int(round((margin - RINGING_TIME) * fs))
     n_axle = int(np.ceil((2.0 * half / speed + travel + 2.0 * margin) * fs))
-    n_axle = _fast_length(max(n_axle, offset + n_source))
+    n_axle = fast_length(max(n_axle, offset + n_source))
     n_window = n_axle + int(np.ceil(arrivals[-1] * fs))
     n_out = n_window
     if signal.duration is not None:
@@ -487,7 +480,7 @@ def _passage(signal: SignalCase) -> PassageSignal:
     )
     static, dynamic_part, gains, n_fft = _train(w, v_static_1, v_dynamic_1, case.grid, target)
     velocity = static + dynamic_part
-    n_diff = _fast_length(w.n_window + 1)
+    n_diff = fast_length(w.n_window + 1)
     spectrum = np.fft.rfft(velocity, n=n_diff)
     omega = 2.0 * np.pi * np.fft.rfftfreq(n_diff, 1.0 / w.fs)
     acceleration = np.fft.irfft(1j * omega * spectrum, n=n_diff)[: w.n_window]
@@ -567,7 +560,7 @@ def _train(w: _Windows, v_static_1, v_dynamic_1, grid: BandGrid, target):
     """The train: v(t) = Σ_k v_1(t − T_k), exact fractional delays on the fine grid, and the
     dynamic part matched to predict's band energies. Returns (static, dynamic, gains, n_fft)."""
     fs = w.fs
-    n_fft = _fast_length(w.n_window)
+    n_fft = fast_length(w.n_window)
     f_fine = np.fft.rfftfreq(n_fft, 1.0 / fs)
     sequence = _axle_sequence(f_fine, w.arrivals)
     parts = np.stack([v_static_1, v_dynamic_1])

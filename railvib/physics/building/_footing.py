@@ -258,7 +258,7 @@ def _solve(compliance: np.ndarray) -> np.ndarray:
     """p with compliance · p = 1: LU in single precision (half the time of double) refined in
     double until the residual is below :data:`_RESIDUAL` (LAPACK's zcgesv scheme; the
     footing's systems, condition numbers of about 10-20, take two steps and then agree with a
-    double-precision solve to 1e-14), a double-precision solve if that fails."""
+    double-precision solve to 1e-13), a double-precision solve if that fails."""
     from scipy.linalg import lapack  # deferred: a process that solves no footing does not import it
 
     ones = np.ones(compliance.shape[0])
