@@ -448,3 +448,49 @@ def test_the_docstring_reader_reads_a_numpy_parameters_section():
     assert documented["a"] == ("float", "Two numbers, m.") == documented["b"]
     assert documented["c"] == ("str", "")
     assert tables.keyword_parameters(example) == {"a": 1.0, "b": 2, "c": None}
+
+
+def _building_table_rows(page: Path) -> list[list[str]]:
+    """The rows of the page's table of passage values in buildings (first cell a shipped
+    building's name, then storey, distance, KB_Fmax, VdB_max, L_pA,Fmax)."""
+    names = {path.stem for path in (ROOT / "models" / "buildings").glob("*.toml")}
+    rows = []
+    for line in page.read_text(encoding="utf-8").splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if line.startswith("|") and cells[0] in names and len(cells) == 6:
+            rows.append(cells)
+    return rows
+
+
+def _numbers(cell: str) -> list[str]:
+    return re.findall(r"\d+(?:\.\d+)?", cell)
+
+
+@pytest.mark.parametrize("page", [ROOT / "README.md", DOCS / "guide" / "building.md"])
+def test_the_building_tables_are_the_figure_scripts_csv(page):
+    """The README's and the building guide's site-W tables show docs/building_site_w.csv
+    (written by docs/building_figure.py), each number to the digits shown."""
+    import csv
+
+    with open(DOCS / "building_site_w.csv", encoding="utf-8") as stream:
+        table = {
+            (r["building"], r["storey"], float(r["distance_m"])): r for r in csv.DictReader(stream)
+        }
+    rows = _building_table_rows(page)
+    assert len(rows) >= 6, f"{page.name}: no site-W building table found"
+    for name, storey, distance, kb, vdb, level in rows:
+        row = table[(name, storey, float(_numbers(distance)[0]))]
+        csv_values = [
+            row["KB_Fmax_free_field"],
+            row["KB_Fmax_floor"],
+            row["VdB_max_free_field"],
+            row["VdB_max_floor"],
+            row["LpA_Fmax_dBA"],
+        ]
+        shown = _numbers(kb) + _numbers(vdb) + _numbers(level)[:1]
+        assert len(shown) == 5, f"{page.name}: row {name} {storey} {distance}: {shown}"
+        for value, expected in zip(shown, csv_values, strict=True):
+            half_digit = 0.5 * 10.0 ** -len(value.partition(".")[2])
+            assert abs(float(value) - float(expected)) <= half_digit * (1 + 1e-9), (
+                f"{page.name}: {name} storey {storey} at {distance}: {value}, the CSV {expected}"
+            )
