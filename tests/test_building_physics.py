@@ -62,28 +62,63 @@ def test_square_static_stiffness_against_gazetas():
     assert abs(k[0].real / (4.54 * G * half_width / (1.0 - NU)) - 1.0) < 0.06
 
 
-def test_the_mixed_precision_solve_matches_a_double_solve_and_falls_back():
-    """The footing's single-precision LU refined in double gives the double-precision answer
-    (a square footing's system at 80 Hz); a system too ill-conditioned for single precision
-    (a complex Hilbert matrix, condition about 1e13) is solved in double instead."""
+def _direct_compliance(lattice, table, column=0):
+    """The lattice's compliance from the kernel evaluated at every (cell, mirror image) pair's
+    own offset (:meth:`Lattice.offsets`): four images summed, nothing gathered."""
+    from railvib.physics.building._footing import (
+        _MEAN_SQUARE_DISTANCE,
+        static_coefficient,
+        unit_cell_integrals,
+    )
+
+    da, db = lattice.offsets()
+    radius = lattice.h * np.hypot(da, db)
+    radius[(da == 0) & (db == 0)] = _MEAN_SQUARE_DISTANCE * lattice.h
+    kernel = (
+        static_coefficient(LIGHT_SOIL) / (2.0 * np.pi) * lattice.h * unit_cell_integrals(da, db)
+    )
+    return (kernel + lattice.h**2 * table.at(column, radius)).sum(axis=0)
+
+
+def test_the_gathered_compliance_is_the_four_mirror_images_sum():
+    """The compliance gathered from the kernel on the offset grid with one axis's mirror
+    images summed first equals the four images' sum evaluated pair by pair, for a strip
+    footprint with fewer distinct columns than rows and the same transposed (either axis
+    summed first)."""
     from railvib.physics.building._footing import (
         _MEAN_SQUARE_DISTANCE,
         Lattice,
         _offset_geometry,
-        _solve,
         regular_table,
         static_coefficient,
     )
 
+    i, j = np.meshgrid(np.arange(5), np.arange(9), indexing="ij")
+    under = (i == 0) | (i == 4) | (j == 3) | (j == 8)  # an L of strips and a cross wall
+    table = regular_table(LIGHT_SOIL, np.array([60.0]), 4.0)
+    for ix, iy in ((i[under], j[under]), (j[under], i[under])):
+        lattice = Lattice(0.25, ix, iy)
+        geometry = _offset_geometry(lattice.ix, lattice.iy)
+        a, b = geometry.offsets
+        radius = lattice.h * np.hypot(a, b)
+        radius[(a == 0) & (b == 0)] = _MEAN_SQUARE_DISTANCE * lattice.h
+        kernel = static_coefficient(LIGHT_SOIL) / (2.0 * np.pi) * lattice.h * geometry.singular
+        kernel = kernel + lattice.h**2 * table.at(0, radius)
+        gathered = geometry.compliance(kernel, np.empty((lattice.cells,) * 2, dtype=complex))
+        direct = _direct_compliance(lattice, table)
+        np.testing.assert_allclose(gathered, direct, rtol=1e-12, atol=0.0)
+
+
+def test_the_mixed_precision_solve_matches_a_double_solve_and_falls_back():
+    """The footing's single-precision LU refined in double gives the double-precision answer
+    (a square footing's system at 80 Hz); a system too ill-conditioned for single precision
+    (a complex Hilbert matrix, condition about 1e13) is solved in double instead."""
+    from railvib.physics.building._footing import Lattice, _solve, regular_table
+
     i, j = np.meshgrid(np.arange(12), np.arange(12), indexing="ij")
     lattice = Lattice(1.0 / 12, i.ravel(), j.ravel())
-    (a, b), inverse, singular = _offset_geometry(lattice.ix, lattice.iy)
     table = regular_table(LIGHT_SOIL, np.array([80.0]), 3.0)
-    radius = lattice.h * np.hypot(a, b)
-    radius[(a == 0) & (b == 0)] = _MEAN_SQUARE_DISTANCE * lattice.h
-    kernel = static_coefficient(LIGHT_SOIL) / (2.0 * np.pi) * lattice.h * singular
-    kernel = kernel + lattice.h**2 * table.at(0, radius)
-    compliance = kernel[inverse].sum(axis=0)
+    compliance = _direct_compliance(lattice, table)
     exact = np.linalg.solve(compliance, np.ones(lattice.cells))
     np.testing.assert_allclose(_solve(compliance), exact, rtol=1e-11, atol=0.0)
     k = np.arange(10)

@@ -190,19 +190,57 @@ class Lattice:
         return np.stack([di, si, di, si]), np.stack([dj, dj, sj, sj])
 
 
+@dataclass(frozen=True, eq=False)
+class _OffsetGeometry:
+    """What a lattice's compliance is gathered from (frequency independent).
+
+    The kernel is tabulated on the offset grid (a, b) = (0 … 2n₁ − 1, 0 … 2n₂ − 1) (flattened,
+    a the major index) of the lattice's axes, the first being the one of fewer distinct cell
+    indices (the kernel is symmetric in a and b, so the axes may be swapped). Its two mirror
+    images in the first axis are summed once per frequency for every pair of the distinct
+    first indices u_p, u_q (rows ``near`` = |u_p − u_q| and ``far`` = u_p + u_q + 1 of the
+    grid, (n_u, n_u)); ``index`` (2, n, n) picks the pair's row at the two images' offsets in
+    the second axis, |j − j'| and j + j' + 1, from that sum.
+    """
+
+    offsets: np.ndarray
+    width: int
+    singular: np.ndarray
+    near: np.ndarray
+    far: np.ndarray
+    index: np.ndarray
+
+    def compliance(self, kernel: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """The matrix of the four mirror images' sum of ``kernel`` (on the offset grid) into
+        ``out`` (n, n): two gathers of n² (instead of four)."""
+        grid = kernel.reshape(-1, self.width)
+        summed = (grid[self.near] + grid[self.far]).ravel()
+        np.take(summed, self.index[0], out=out)
+        out += np.take(summed, self.index[1])
+        return out
+
+
 @memoize
-def _offset_geometry(ix: np.ndarray, iy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The offset grid (a, b) = (0 … 2n_x − 1, 0 … 2n_y − 1) of a lattice (flattened), the index
-    of each (collocation cell, source image) pair into it, (4, n, n), and the unit-cell
-    integrals of 1/r on it (frequency independent)."""
-    da, db = Lattice(1.0, ix, iy).offsets()
-    width = int(db.max()) + 1
-    a, b = np.divmod(np.arange((int(da.max()) + 1) * width), width)
-    index = da * width + db
-    singular = unit_cell_integrals(a, b)
-    for array in (index, a, b, singular):
+def _offset_geometry(ix: np.ndarray, iy: np.ndarray) -> _OffsetGeometry:
+    """The :class:`_OffsetGeometry` of the lattice of cell indices ``ix``, ``iy``."""
+    if np.unique(ix).size > np.unique(iy).size:
+        ix, iy = iy, ix
+    distinct, position = np.unique(ix, return_inverse=True)
+    rows, width = 2 * int(ix.max()) + 2, 2 * int(iy.max()) + 2
+    a, b = np.divmod(np.arange(rows * width), width)
+    pair = position[:, None] * distinct.size + position[None, :]
+    index = np.stack(
+        [
+            pair * width + np.abs(iy[:, None] - iy[None, :]),
+            pair * width + iy[:, None] + iy[None, :] + 1,
+        ]
+    )
+    near = np.abs(distinct[:, None] - distinct[None, :])
+    far = distinct[:, None] + distinct[None, :] + 1
+    geometry = _OffsetGeometry(np.stack([a, b]), width, unit_cell_integrals(a, b), near, far, index)
+    for array in (geometry.offsets, geometry.singular, near, far, index):
         array.setflags(write=False)
-    return np.stack([a, b]), index, singular
+    return geometry
 
 
 @dataclass(frozen=True)
@@ -234,21 +272,20 @@ def lattice_solution(
     """The rigid footing ``lattice`` on ``soil`` at the table's frequencies ``columns``: the
     compliance between cells assembled from one kernel per offset (the lattice is translation
     invariant), solved by :func:`_solve`."""
-    (a, b), inverse, singular = _offset_geometry(
+    geometry = _offset_geometry(
         np.asarray(lattice.ix, dtype=np.int64), np.asarray(lattice.iy, dtype=np.int64)
     )
+    a, b = geometry.offsets
     h = lattice.h
     radius = h * np.hypot(a, b)
     radius[(a == 0) & (b == 0)] = _MEAN_SQUARE_DISTANCE * h
-    static = static_coefficient(soil) / (2.0 * np.pi) * h * singular
+    static = static_coefficient(soil) / (2.0 * np.pi) * h * geometry.singular
     columns = np.asarray(columns, dtype=int)
     kernels = np.ascontiguousarray((static[:, None] + h * h * table.at(columns, radius)).T)
     pressure = np.empty((columns.size, lattice.cells), dtype=complex)
     compliance = np.empty((lattice.cells, lattice.cells), dtype=complex)
     for k, kernel in enumerate(kernels):
-        np.take(kernel, inverse[0], out=compliance)  # m/Pa: displacement per cell pressure,
-        for image in inverse[1:]:  # the four mirror images summed
-            compliance += np.take(kernel, image)
+        geometry.compliance(kernel, compliance)  # m/Pa: displacement per cell pressure
         pressure[k] = _solve(compliance)
     stiffness = 4.0 * h * h * np.sum(pressure, axis=1)
     return LatticeSolution(stiffness=stiffness, pressure=pressure)
