@@ -145,7 +145,7 @@ def test_the_refinement_reaches_the_building():
     misses = transfer_cache.misses
     table = footing_table(building.plan, building.foundation, soil, numerics(0.5))
     assert transfer_cache.misses == misses  # the prediction's own table
-    assert table.frequencies.size == 43  # 4 per octave over 10.5 octaves
+    assert table.frequencies.size == 43  # 4 per octave, 0.25 Hz to 362 Hz
     default = railvib.predict(**arguments)
     assert not np.allclose(coarse.floor, default.floor, rtol=1e-6, atol=0.0)
     railvib.clear_caches()

@@ -419,23 +419,29 @@ def test_the_footing_numerics_are_converged(monkeypatch, setting, refined, toler
 
 
 def test_the_refinement_scales_the_buildings_settings():
-    """At refinement 1 the footing frequencies are 0.25 · 2^(k/8) Hz, k = 0 … 84 (to 362 Hz),
+    """At refinement 1 the footing frequencies are 0.25 · 2^(k/8) Hz, k = 0 … 83 (to 332 Hz),
     6 cells and 16 radius steps per shear wavelength, the signal's transfer at 96 per octave;
-    refinement r multiplies each count by r and keeps the range."""
-    from railvib.base.numerics import NUMERICS, numerics
+    refinement r multiplies each count by r, and the frequencies reach just as far as the cubic
+    interpolation at the top band's upper edge needs (its stencil two-sided, ending on the
+    last frequency)."""
+    from railvib.base.interpolation import geometric_lagrange
+    from railvib.base.numerics import NUMERICS, TOP_BAND_EDGE, numerics
     from railvib.engine.building import SIGNAL_TRANSFER_PER_OCTAVE
+    from railvib.physics.bands import band_edges
     from railvib.physics.building._footing import RADIUS_POINTS_PER_WAVELENGTH
     from railvib.physics.building._foundation import CELLS_PER_WAVELENGTH, FOOTING_FREQUENCIES
 
-    k = np.arange(85)
+    assert TOP_BAND_EDGE == band_edges()[1][-1]
+    k = np.arange(84)
     np.testing.assert_array_equal(FOOTING_FREQUENCIES, 0.25 * 2.0 ** (k / 8.0))
     assert (CELLS_PER_WAVELENGTH, RADIUS_POINTS_PER_WAVELENGTH) == (6.0, 16)
     assert SIGNAL_TRANSFER_PER_OCTAVE == 96
-    for r in (0.25, 0.5, 2.0, 4.0):
+    for r in (0.25, 0.5, 1.0, 2.0, 4.0):
         refined = numerics(r)
         f = refined.footing_frequencies
-        assert f.size == round(84 * r) + 1 and f[0] == 0.25
-        np.testing.assert_allclose(f[-1], NUMERICS.footing_frequencies[-1], rtol=1e-14)
+        assert f[0] == 0.25 and f[-3] < TOP_BAND_EDGE < f[-2]
+        stencil = geometric_lagrange(f, np.array([TOP_BAND_EDGE])).indices
+        assert stencil.max() == f.size - 1 and stencil.min() == f.size - 4
         np.testing.assert_allclose(np.diff(np.log2(f)), 1.0 / (8 * r), rtol=1e-12)
         assert refined.footing_cells_per_wavelength == 6.0 * r
         assert refined.footing_radius_points == round(16 * r)

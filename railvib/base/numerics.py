@@ -52,7 +52,7 @@ benchmarks named); the contract below is what they give together in the band val
   for fewer (interpolated from 8 points per band: 2e-4 in the one-layer soil's bands; from
   12: 1.3e-5).
 
-- ``footing_per_octave`` (8: 0.25 Hz to 362 Hz), ``footing_cells_per_wavelength`` (6),
+- ``footing_per_octave`` (8: 0.25 Hz to 332 Hz), ``footing_cells_per_wavelength`` (6),
   ``footing_radius_points`` (16): a building's rigid-footing problem
   (:mod:`railvib.physics.building._foundation`) is solved at 8 frequencies per octave (cubic
   Lagrange in log f between them; against 32, the band levels of |H|² of the foundation and
@@ -101,10 +101,15 @@ __all__ = [
     "NUMERICS",
     "GridQuadrature",
     "Numerics",
+    "TOP_BAND_EDGE",
     "Quadrature",
     "WavenumberQuadrature",
     "numerics",
 ]
+
+#: The upper edge of the top band (250 Hz), 1000 · 10^(−11/20) Hz
+#: (:func:`railvib.physics.bands.band_edges`): the footing frequencies reach past it.
+TOP_BAND_EDGE = 1000.0 * 10.0 ** (-11.0 / 20.0)
 
 
 # --------------------------------------------------------------------------- the soil's integrals
@@ -359,7 +364,7 @@ class Numerics:
     track_points_per_band : int
         Sub-intervals per band on which K_T is computed and then interpolated.
     footing_per_octave : int
-        Frequencies per octave of a building's footing problem (0.25 Hz to 362 Hz).
+        Frequencies per octave of a building's footing problem (0.25 Hz to 332 Hz).
     footing_cells_per_wavelength : float
         Lattice cells of the footing problem per shear wavelength of the top medium.
     footing_radius_points : int
@@ -412,9 +417,12 @@ class Numerics:
     @property
     def footing_frequencies(self) -> np.ndarray:
         """The frequencies of a building's footing problem, Hz: ``footing_per_octave`` per
-        octave from 0.25 Hz over 10.5 octaves (to 362 Hz; the top band ends at 282 Hz)."""
+        octave from 0.25 Hz to the second above the top band's upper edge (281.8 Hz), the
+        last one the cubic interpolation there uses (at 8 per octave 332 Hz; a passage
+        signal has no line above that edge)."""
         per_octave = self.footing_per_octave
-        return 0.25 * 2.0 ** (np.arange(int(round(10.5 * per_octave)) + 1) / per_octave)
+        last = int(np.floor(per_octave * np.log2(TOP_BAND_EDGE / 0.25))) + 2
+        return 0.25 * 2.0 ** (np.arange(last + 1) / per_octave)
 
 
 #: The settings at refinement 1: railvib's defaults.
