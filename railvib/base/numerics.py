@@ -419,7 +419,7 @@ class Numerics:
         """The frequencies of a building's footing problem, Hz: ``footing_per_octave`` per
         octave from 0.25 Hz to the second above the top band's upper edge (281.8 Hz), the
         last one the cubic interpolation there uses (at 8 per octave 332 Hz; a passage
-        signal has no line above that edge)."""
+        signal synthesises no line above that edge)."""
         per_octave = self.footing_per_octave
         last = int(np.floor(per_octave * np.log2(TOP_BAND_EDGE / 0.25))) + 2
         return 0.25 * 2.0 ** (np.arange(last + 1) / per_octave)

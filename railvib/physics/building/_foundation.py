@@ -60,8 +60,8 @@ __all__ = [
 
 #: Frequencies of the footing problem, Hz: 8 per octave from 0.25 Hz to 332 Hz, the last one
 #: the cubic interpolation at the top band's upper edge (281.8 Hz) uses (beyond them the
-#: stiffness and weights are held at the end values; a passage signal has no line above 281.8
-#: Hz). The
+#: stiffness and weights are held at the end values; a passage signal synthesises no
+#: line above 281.8 Hz). The
 #: pressure under strip footings some metres apart changes with the waves between them, on a
 #: frequency scale of c/d. Between them cubic Lagrange in log f (:meth:`FootingTable.interpolate`):
 #: against 32 per octave the band levels of |H|² (foundation, floors of storey 1 and the top
