@@ -22,10 +22,11 @@ pressure:
   the cell centre distances (for the cell itself at the mean distance of a square's points from
   its centre, 0.3826 h, which is exact for a linear R);
 - **solve**: the compliance between a lattice's cells depends only on their offset, so one
-  kernel per offset is tabulated per frequency and the matrix gathered from it; the dense
-  complex system is factorised in single precision and refined in double (the footing's
-  systems are well conditioned, 10-20: two refinement steps reach a residual of 1e-12, a
-  double-precision LU agrees to 1e-13, in about 70 % of its time).
+  kernel per offset is tabulated per frequency and the matrix gathered from it (two gathers:
+  one axis's mirror images summed first); the dense complex symmetric system is factorised
+  in single precision as LDL^T and refined in double (the footing's systems are well
+  conditioned, 10-20: one or two refinement steps reach a residual of 1e-12, and a
+  double-precision solve agrees to 5e-12; in about 40 % of a double-precision LU's time).
 
 Accuracy (``tests/test_building_footing.py``): a rigid circle on a half-space, 24 graded rings,
 static stiffness within 0.1 % of 4GR/(1 − ν), |K(ω)| within 8 % of Lysmer's analog for
@@ -292,21 +293,26 @@ def lattice_solution(
 
 
 def _solve(compliance: np.ndarray) -> np.ndarray:
-    """p with compliance · p = 1: LU in single precision (half the time of double) refined in
-    double until the residual is below :data:`_RESIDUAL` (LAPACK's zcgesv scheme; the
-    footing's systems, condition numbers of about 10-20, take two steps and then agree with a
-    double-precision solve to 1e-13), a double-precision solve if that fails."""
+    """p with compliance · p = 1 for a complex symmetric compliance (a lattice's: reciprocity):
+    LDL^T in single precision (LAPACK's blocked Bunch-Kaufman csytrf with its optimal
+    workspace, 55-65 % of the time of a single-precision LU) refined in double until the
+    residual is below :data:`_RESIDUAL` (LAPACK's zcgesv scheme; the footing's systems,
+    condition numbers of about 10-20, take one or two steps and then agree with a
+    double-precision solve to 5e-12 of the largest pressure), a double-precision solve if that
+    fails."""
     from scipy.linalg import lapack  # deferred: a process that solves no footing does not import it
 
-    ones = np.ones(compliance.shape[0])
-    factors, pivots, info = lapack.cgetrf(compliance.astype(np.complex64))
+    n = compliance.shape[0]
+    ones = np.ones(n)
+    workspace = int(lapack.csytrf_lwork(n)[0].real)
+    factors, pivots, info = lapack.csytrf(compliance.astype(np.complex64), lwork=workspace)
     if info == 0:
-        p = lapack.cgetrs(factors, pivots, ones.astype(np.complex64))[0].astype(complex)
+        p = lapack.csytrs(factors, pivots, ones.astype(np.complex64))[0].astype(complex)
         for _ in range(_REFINEMENTS):
             residual = ones - compliance @ p
             if np.max(np.abs(residual)) < _RESIDUAL:
                 return p
-            p += lapack.cgetrs(factors, pivots, residual.astype(np.complex64))[0]
+            p += lapack.csytrs(factors, pivots, residual.astype(np.complex64))[0]
     return np.linalg.solve(compliance, ones)
 
 
