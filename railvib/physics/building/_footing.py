@@ -28,7 +28,7 @@ pressure:
   conditioned, 10-20: one or two refinement steps reach a residual of 1e-12, and a
   double-precision solve agrees to 5e-12; in about 40 % of a double-precision LU's time).
 
-Accuracy (``tests/test_building_footing.py``): a rigid circle on a half-space, 24 graded rings,
+Accuracy (``tests/test_building_physics.py``): a rigid circle on a half-space, 24 graded rings,
 static stiffness within 0.1 % of 4GR/(1 − ν), |K(ω)| within 8 % of Lysmer's analog for
 a₀ = ωR/v_S ≤ 1 (the analog itself is an approximation of about that size); a rigid square of
 16 × 16 cells per quarter within 1.5 % of Gazetas' 4.54 G b/(1 − ν) and within 0.5 % of the
