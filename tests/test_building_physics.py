@@ -425,7 +425,7 @@ def test_the_refinement_scales_the_buildings_settings():
     interpolation at the top band's upper edge needs (its stencil two-sided, ending on the
     last frequency)."""
     from railvib.base.interpolation import geometric_lagrange
-    from railvib.base.numerics import NUMERICS, TOP_BAND_EDGE, numerics
+    from railvib.base.numerics import TOP_BAND_EDGE, numerics
     from railvib.engine.building import SIGNAL_TRANSFER_PER_OCTAVE
     from railvib.physics.bands import band_edges
     from railvib.physics.building._footing import RADIUS_POINTS_PER_WAVELENGTH
