@@ -99,9 +99,9 @@ from .validate import check_int, check_positive, check_range, shown
 __all__ = [
     "GRID_QUADRATURE",
     "NUMERICS",
+    "TOP_BAND_EDGE",
     "GridQuadrature",
     "Numerics",
-    "TOP_BAND_EDGE",
     "Quadrature",
     "WavenumberQuadrature",
     "numerics",

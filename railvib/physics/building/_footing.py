@@ -196,12 +196,12 @@ class _OffsetGeometry:
     """What a lattice's compliance is gathered from (frequency independent).
 
     The kernel is tabulated on the offset grid (a, b) = (0 … 2n₁ − 1, 0 … 2n₂ − 1) (flattened,
-    a the major index) of the lattice's axes, the first being the one of fewer distinct cell
-    indices (the kernel is symmetric in a and b, so the axes may be swapped). Its two mirror
-    images in the first axis are summed once per frequency for every pair of the distinct
-    first indices u_p, u_q (rows ``near`` = |u_p − u_q| and ``far`` = u_p + u_q + 1 of the
-    grid, (n_u, n_u)); ``index`` (2, n, n) picks the pair's row at the two images' offsets in
-    the second axis, |j − j'| and j + j' + 1, from that sum.
+    a the major index, ``width`` = 2n₂) of the lattice's axes, the first being the one of
+    fewer distinct cell indices (the kernel is symmetric in a and b, so the axes may be
+    swapped). Its two mirror images in the first axis are summed once per frequency for every
+    pair of the distinct first indices u_p, u_q (rows ``near`` = |u_p − u_q| and ``far`` =
+    u_p + u_q + 1 of the grid, (n_u, n_u)); ``index`` (2, n, n) picks the pair's row at the two
+    images' offsets in the second axis, |j − j'| and j + j' + 1, from that sum.
     """
 
     offsets: np.ndarray
