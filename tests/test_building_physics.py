@@ -62,28 +62,63 @@ def test_square_static_stiffness_against_gazetas():
     assert abs(k[0].real / (4.54 * G * half_width / (1.0 - NU)) - 1.0) < 0.06
 
 
-def test_the_mixed_precision_solve_matches_a_double_solve_and_falls_back():
-    """The footing's single-precision LU refined in double gives the double-precision answer
-    (a square footing's system at 80 Hz); a system too ill-conditioned for single precision
-    (a complex Hilbert matrix, condition about 1e13) is solved in double instead."""
+def _direct_compliance(lattice, table, column=0):
+    """The lattice's compliance from the kernel evaluated at every (cell, mirror image) pair's
+    own offset (:meth:`Lattice.offsets`): four images summed, nothing gathered."""
+    from railvib.physics.building._footing import (
+        _MEAN_SQUARE_DISTANCE,
+        static_coefficient,
+        unit_cell_integrals,
+    )
+
+    da, db = lattice.offsets()
+    radius = lattice.h * np.hypot(da, db)
+    radius[(da == 0) & (db == 0)] = _MEAN_SQUARE_DISTANCE * lattice.h
+    kernel = (
+        static_coefficient(LIGHT_SOIL) / (2.0 * np.pi) * lattice.h * unit_cell_integrals(da, db)
+    )
+    return (kernel + lattice.h**2 * table.at(column, radius)).sum(axis=0)
+
+
+def test_the_gathered_compliance_is_the_four_mirror_images_sum():
+    """The compliance gathered from the kernel on the offset grid with one axis's mirror
+    images summed first equals the four images' sum evaluated pair by pair, for a strip
+    footprint with fewer distinct columns than rows and the same transposed (either axis
+    summed first)."""
     from railvib.physics.building._footing import (
         _MEAN_SQUARE_DISTANCE,
         Lattice,
         _offset_geometry,
-        _solve,
         regular_table,
         static_coefficient,
     )
 
+    i, j = np.meshgrid(np.arange(5), np.arange(9), indexing="ij")
+    under = (i == 0) | (i == 4) | (j == 3) | (j == 8)  # an L of strips and a cross wall
+    table = regular_table(LIGHT_SOIL, np.array([60.0]), 4.0)
+    for ix, iy in ((i[under], j[under]), (j[under], i[under])):
+        lattice = Lattice(0.25, ix, iy)
+        geometry = _offset_geometry(lattice.ix, lattice.iy)
+        a, b = geometry.offsets
+        radius = lattice.h * np.hypot(a, b)
+        radius[(a == 0) & (b == 0)] = _MEAN_SQUARE_DISTANCE * lattice.h
+        kernel = static_coefficient(LIGHT_SOIL) / (2.0 * np.pi) * lattice.h * geometry.singular
+        kernel = kernel + lattice.h**2 * table.at(0, radius)
+        gathered = geometry.compliance(kernel, np.empty((lattice.cells,) * 2, dtype=complex))
+        direct = _direct_compliance(lattice, table)
+        np.testing.assert_allclose(gathered, direct, rtol=1e-12, atol=0.0)
+
+
+def test_the_mixed_precision_solve_matches_a_double_solve_and_falls_back():
+    """The footing's single-precision LU refined in double gives the double-precision answer
+    (a square footing's system at 80 Hz); a system too ill-conditioned for single precision
+    (a complex Hilbert matrix, condition about 1e13) is solved in double instead."""
+    from railvib.physics.building._footing import Lattice, _solve, regular_table
+
     i, j = np.meshgrid(np.arange(12), np.arange(12), indexing="ij")
     lattice = Lattice(1.0 / 12, i.ravel(), j.ravel())
-    (a, b), inverse, singular = _offset_geometry(lattice.ix, lattice.iy)
     table = regular_table(LIGHT_SOIL, np.array([80.0]), 3.0)
-    radius = lattice.h * np.hypot(a, b)
-    radius[(a == 0) & (b == 0)] = _MEAN_SQUARE_DISTANCE * lattice.h
-    kernel = static_coefficient(LIGHT_SOIL) / (2.0 * np.pi) * lattice.h * singular
-    kernel = kernel + lattice.h**2 * table.at(0, radius)
-    compliance = kernel[inverse].sum(axis=0)
+    compliance = _direct_compliance(lattice, table)
     exact = np.linalg.solve(compliance, np.ones(lattice.cells))
     np.testing.assert_allclose(_solve(compliance), exact, rtol=1e-11, atol=0.0)
     k = np.arange(10)
@@ -384,23 +419,29 @@ def test_the_footing_numerics_are_converged(monkeypatch, setting, refined, toler
 
 
 def test_the_refinement_scales_the_buildings_settings():
-    """At refinement 1 the footing frequencies are 0.25 · 2^(k/8) Hz, k = 0 … 84 (to 362 Hz),
+    """At refinement 1 the footing frequencies are 0.25 · 2^(k/8) Hz, k = 0 … 83 (to 332 Hz),
     6 cells and 16 radius steps per shear wavelength, the signal's transfer at 96 per octave;
-    refinement r multiplies each count by r and keeps the range."""
-    from railvib.base.numerics import NUMERICS, numerics
+    refinement r multiplies each count by r, and the frequencies reach just as far as the cubic
+    interpolation at the top band's upper edge needs (its stencil two-sided, ending on the
+    last frequency)."""
+    from railvib.base.interpolation import geometric_lagrange
+    from railvib.base.numerics import TOP_BAND_EDGE, numerics
     from railvib.engine.building import SIGNAL_TRANSFER_PER_OCTAVE
+    from railvib.physics.bands import band_edges
     from railvib.physics.building._footing import RADIUS_POINTS_PER_WAVELENGTH
     from railvib.physics.building._foundation import CELLS_PER_WAVELENGTH, FOOTING_FREQUENCIES
 
-    k = np.arange(85)
+    assert TOP_BAND_EDGE == band_edges()[1][-1]
+    k = np.arange(84)
     np.testing.assert_array_equal(FOOTING_FREQUENCIES, 0.25 * 2.0 ** (k / 8.0))
     assert (CELLS_PER_WAVELENGTH, RADIUS_POINTS_PER_WAVELENGTH) == (6.0, 16)
     assert SIGNAL_TRANSFER_PER_OCTAVE == 96
-    for r in (0.25, 0.5, 2.0, 4.0):
+    for r in (0.25, 0.5, 1.0, 2.0, 4.0):
         refined = numerics(r)
         f = refined.footing_frequencies
-        assert f.size == round(84 * r) + 1 and f[0] == 0.25
-        np.testing.assert_allclose(f[-1], NUMERICS.footing_frequencies[-1], rtol=1e-14)
+        assert f[0] == 0.25 and f[-3] < TOP_BAND_EDGE < f[-2]
+        stencil = geometric_lagrange(f, np.array([TOP_BAND_EDGE])).indices
+        assert stencil.max() == f.size - 1 and stencil.min() == f.size - 4
         np.testing.assert_allclose(np.diff(np.log2(f)), 1.0 / (8 * r), rtol=1e-12)
         assert refined.footing_cells_per_wavelength == 6.0 * r
         assert refined.footing_radius_points == round(16 * r)
