@@ -8,6 +8,7 @@ tests/test_predict.py's job).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -84,10 +85,6 @@ def runs(tmp_path_factory) -> dict:
         "models": ("models",),
     }  # fmt: skip
     folders = {name: workdir for name in calls}
-    for i, (arguments, _) in enumerate(BAD_INPUTS):
-        name = f"bad{i}"
-        calls[name] = tuple(_bad_call(arguments))
-        folders[name] = tmp_path_factory.mktemp(name)
     with ThreadPoolExecutor(max_workers=4) as pool:
         futures = {name: pool.submit(run_cli, *calls[name], cwd=folders[name]) for name in calls}
         results = {name: future.result() for name, future in futures.items()}
@@ -171,17 +168,36 @@ def test_models_lists_every_kind_and_set(runs):
     assert "standard_train" in text and "standard " in text
 
 
-@pytest.mark.parametrize(("index", "expected"), [(i, e) for i, (_, e) in enumerate(BAD_INPUTS)])
-def test_bad_input_exits_2_with_a_clear_message_and_writes_nothing(runs, index, expected):
-    result = runs[f"bad{index}"]
-    assert result.returncode == 2, (result.stdout, result.stderr)
-    assert "Traceback" not in result.stderr
-    assert "railvib: error:" in result.stderr
+def run_in_process(arguments: list[str]) -> tuple[int, str, str]:
+    """(exit code, stdout, stderr) of the CLI's ``main`` in this process (argparse's usage
+    errors exit through SystemExit, as they do from ``python -m railvib.shells.cli``)."""
+    from railvib.shells.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(arguments)
+        except SystemExit as exit:
+            code = exit.code
+    return code, out.getvalue(), err.getvalue()
+
+
+@pytest.mark.parametrize(("arguments", "expected"), BAD_INPUTS)
+def test_bad_input_exits_2_with_a_clear_message_and_writes_nothing(
+    arguments, expected, tmp_path, monkeypatch
+):
+    """Through ``main`` in this process (a crash would raise here): each fresh process cost a
+    second of imports for an argument check; test_usage_errors_exit_2 and
+    test_output_into_a_folder_is_refused still exit 2 from a fresh process."""
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run_in_process(_bad_call(arguments))
+    assert code == 2, (out, err)
+    assert "Traceback" not in err
+    assert "railvib: error:" in err
     for fragment in expected:
-        assert fragment in result.stderr
-    assert result.stdout == ""
-    folder = runs["folders"][f"bad{index}"]
-    assert list(folder.rglob("*")) == []  # no output, no plot, no temporary file
+        assert fragment in err
+    assert out == ""
+    assert list(tmp_path.rglob("*")) == []  # no output, no plot, no temporary file
 
 
 def test_output_into_a_folder_is_refused(tmp_path):
