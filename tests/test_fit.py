@@ -178,9 +178,12 @@ def test_recovery_one_dB_two_layers():
 
 
 def test_same_seed_same_fit_on_one_and_two_workers():
-    data = synthetic(ONE_LAYER, 1.0, seed=21, frequencies=FREQUENCIES[::2])
+    """Bit for bit the same search, polish and region on 1 and 2 workers. What is compared does
+    not depend on the data's size: 6 of the frequencies (every 4th) and the fewest generations
+    keep the in-process fit cheap; the 2-worker run is mostly the cluster's start."""
+    data = synthetic(ONE_LAYER, 1.0, seed=21, frequencies=FREQUENCIES[::4])
     options = dict(layers=1, seed=9, poisson_ratio=1 / 3, shared_damping=True, bounds=BOUNDS,
-                   densities=(2000.0, 2300.0), restarts=2, generations=6)  # fmt: skip
+                   densities=(2000.0, 2300.0), restarts=2, generations=5)  # fmt: skip
     one = fit_soil(data, workers=1, **options)
     two = fit_soil(data, workers=2, **options)
     assert one.soil == two.soil
