@@ -117,18 +117,19 @@ def write_submission(fmu: Path, directory: Path, *, version: str) -> Path:
     return model
 
 
-def check_submission(model: Path) -> list[str]:
-    """fmpy's cross-check rules for ``model``, and the FMU's result against the reference."""
-    import numpy as np
-    from fmpy.cross_check import validate_result
+def check_submission(model: Path, *, result_file: Path | None = None) -> list[str]:
+    """fmpy's cross-check rules for ``model``, and the FMU's result against the reference.
+
+    The FMU is simulated in a fresh process; its result is written to ``result_file`` if given
+    (else to a temporary file), so that it can be compared again (:func:`compare_result`).
+    """
     from fmpy.cross_check.validate_vendor_repo import read_csv, validate_test_fmu
-    from fmpy.util import read_ref_opt_file
 
     problems = list(validate_test_fmu(str(model)))
     if problems:
         return problems
     with tempfile.TemporaryDirectory(prefix="railvib_cross_check_") as folder:
-        result_file = Path(folder) / "result.csv"
+        result_file = Path(folder) / "result.csv" if result_file is None else Path(result_file)
         environment = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
         command = [
             sys.executable,
@@ -145,11 +146,23 @@ def check_submission(model: Path) -> list[str]:
         if run.returncode != 0:
             return [f"simulating {model / 'RailVib.fmu'} failed ({run.returncode}): {run.stderr}"]
         result = read_csv(str(result_file))
+    return compare_result(model, result)
+
+
+def compare_result(model: Path, result) -> list[str]:
+    """The differences of a simulated ``result`` (a structured array, time first) from the
+    reference of ``model`` (fmpy's ``validate_result``, then ``RelTol`` per column)."""
+    import numpy as np
+    from fmpy.cross_check import validate_result
+    from fmpy.cross_check.validate_vendor_repo import read_csv
+    from fmpy.util import read_ref_opt_file
+
     reference = read_csv(str(model / "RailVib_ref.csv"))
     options = read_ref_opt_file(str(model / "RailVib_ref.opt"))
     problem = validate_result(result, reference, options["StartTime"], options["StopTime"])
     if problem:
         return [f"the FMU's result does not match RailVib_ref.csv: {problem}"]
+    problems = []
     for name in reference.dtype.names[1:]:
         scale = max(float(np.max(np.abs(reference[name]))), 1e-300)
         deviation = float(np.max(np.abs(result[name] - reference[name]))) / scale

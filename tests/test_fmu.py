@@ -646,7 +646,8 @@ def test_cross_check_submission_is_valid_and_reproduced(fmu, tmp_path):
     import sys
 
     sys.path.insert(0, str(ROOT / "fmu_src"))
-    from railvib_fmu_crosscheck import check_submission, write_submission
+    from fmpy.cross_check.validate_vendor_repo import read_csv
+    from railvib_fmu_crosscheck import check_submission, compare_result, write_submission
 
     # the FMU as shipped, with its tables, is over the cross-check repository's 10 MB limit
     oversized = write_submission(fmu, tmp_path / "with_tables", version=railvib.__version__)
@@ -666,8 +667,10 @@ def test_cross_check_submission_is_valid_and_reproduced(fmu, tmp_path):
     # the reference is railvib's, not the FMU's: v_rms is predict's
     v_rms = float(rows[0][header.index('"v_rms"')])
     assert v_rms == pytest.approx(reference()["v_rms"], rel=1e-11)
-    assert check_submission(model) == []
-    # a reference that the FMU does not reproduce is caught
+    result_file = tmp_path / "result.csv"
+    assert check_submission(model, result_file=result_file) == []
+    # a reference that the FMU does not reproduce is caught, by the comparison check_submission
+    # made, with the result of its fresh process (not simulated again)
     text = (model / "RailVib_ref.csv").read_text().splitlines()
     column = header.index('"v_rms"')
     broken = [text[0]]
@@ -676,7 +679,8 @@ def test_cross_check_submission_is_valid_and_reproduced(fmu, tmp_path):
         values[column] = repr(1.5 * float(values[column]))
         broken.append(",".join(values))
     (model / "RailVib_ref.csv").write_text("\n".join(broken) + "\n")
-    assert any("v_rms" in problem for problem in check_submission(model))
+    problems = compare_result(model, read_csv(str(result_file)))
+    assert any("v_rms" in problem for problem in problems), problems
 
 
 # ----------------------------------------------------------------------------------------------

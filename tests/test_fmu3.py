@@ -238,7 +238,10 @@ def test_cross_check_submission_for_fmi3_is_valid_and_reproduced(tmp_path):
 
     from fmu_helpers import BUILD_SCRIPT, ROOT
 
+    # --no-tables: the FMU of --dest (not what is checked here) is built lean, without the
+    # 50 MB of tables to compress; the submission's FMU is built without them anyway
     command = [sys.executable, str(BUILD_SCRIPT), "--fmi", "3", "--dest", str(tmp_path / "x.fmu")]
+    command.append("--no-tables")
     run = subprocess.run(
         [*command, "--cross-check", str(tmp_path / "cc")],
         cwd=ROOT,
