@@ -5,7 +5,9 @@ A minimal reproducer without railvib, numpy or scipy: ``tests/pythonfmu_exit/tin
 (``tiny3_slave.py`` for pythonfmu3: the same static ``pyState`` and unload destructor), a
 slave with one output, is built twice, without and with the workaround
 (``fmu_src/railvib_fmu_host.py``: ``finalise_before_unloading``), and each build is
-instantiated from two extraction folders by fmpy in a fresh process under valgrind. Without
+instantiated from two extraction folders in a fresh process under valgrind (by
+``two_extractions.py``: fmpy's calls, made with ctypes, so that the process does not import
+fmpy and numpy under valgrind, which took half of its CPU time). Without
 the workaround, valgrind reports the wrapper's ``finalizePythonInterpreter`` (run by
 ``_dl_fini`` at exit) reading a 128-byte block that the wrapper's exit handler freed: the
 write that corrupts the heap (see the module docstring of ``railvib_fmu_host``). Whether the
