@@ -131,6 +131,39 @@ def test_the_room_level_of_a_passage(free_and_house):
     np.testing.assert_array_equal(free.velocity, signal.velocity)
 
 
+def test_the_docs_building_table_is_what_the_code_gives():
+    """docs/building_site_w.csv (the README's and the guide's table, written by
+    docs/building_figure.py) holds what the code gives for its house row at 10 m: the same
+    passages as the test above (seed 1 by default), the values to the CSV's digits (one unit of
+    the last digit allowed). A change of the passage synthesis that moves the table fails here
+    until the figure script is run again."""
+    import csv
+    from pathlib import Path
+
+    from railvib.analyses.assess import kb_fmax, vdb_max
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "building_site_w.csv"
+    with open(path, encoding="utf-8") as stream:
+        rows = [r for r in csv.DictReader(stream) if r["building"] == HOUSE and r["storey"] == "1"]
+    row = next(r for r in rows if float(r["distance_m"]) == 10.0)
+    signal = railvib.passage_signal(scenario="site_w", speed=SPEED, distance=10.0, building=HOUSE)
+    free = railvib.passage_signal(scenario="site_w", speed=SPEED, distance=10.0)
+    rate = signal.sampling_rate
+    computed = {
+        "KB_Fmax_free_field": kb_fmax(free.velocity, rate),
+        "KB_Fmax_floor": kb_fmax(signal.floor_velocity, rate),
+        "VdB_max_free_field": vdb_max(free.velocity, rate),
+        "VdB_max_floor": vdb_max(signal.floor_velocity, rate),
+        "LpA_Fmax_dBA": np.max(signal.room_level_A),
+    }
+    for key, value in computed.items():
+        unit = 10.0 ** -len(row[key].partition(".")[2])
+        assert abs(float(value) - float(row[key])) <= unit, (
+            f"{path.name} {key}: {row[key]}, the code {float(value):.4g}"
+            " (run docs/building_figure.py)"
+        )
+
+
 def test_the_refinement_reaches_the_building():
     """A case's refinement solves the footing with its settings (the footing table of those
     settings is what the prediction cached) and the building's bands move with it."""
