@@ -182,6 +182,7 @@ def balanced_density(density, f_lines, source_window, f_fine, sequence, grid, ta
     (random phases: no cross terms), solved jointly, α ≥ 0, for E_b / target_b = 1 in the least
     squares sense (scipy.optimize.nnls); the factors are limited to 1/100 … 100 like the
     match's gains. The match then corrects the realisation's own scatter, from gains near 1.
+    Returns the scaled density (a copy).
     """
     lower, upper = grid.edges
     n_bands = lower.size
@@ -210,7 +211,7 @@ def balanced_density(density, f_lines, source_window, f_fine, sequence, grid, ta
     scaled = density.copy()
     inside = band_line < n_bands
     scaled[inside] *= alpha[band_line[inside]]
-    return scaled, alpha
+    return scaled
 
 
 #: A band narrower than this many source-line spacings has its single-axle part scaled as a

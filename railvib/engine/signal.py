@@ -479,11 +479,11 @@ def _passage(signal: SignalCase) -> PassageSignal:
     )
     v_static_1, f_source, arrivals = _single_axle_static(case, w, dynamic, rng)
     fine = _fine_grid(w)
-    density, _ = balanced_density(
-        arrivals.density, f_source, w.n_source / w.fs, fine[1], fine[2], case.grid, target
+    source_window = w.n_source / w.fs
+    arrivals.density = balanced_density(
+        arrivals.density, f_source, source_window, fine[1], fine[2], case.grid, target
     )
-    arrivals.density = density
-    few = few_line_bands(case.grid, w.n_source / w.fs)
+    few = few_line_bands(case.grid, source_window)
     segment, parts = _single_axle_dynamic(arrivals, case, f_source, rng, w, keep=few)
     v_dynamic_1 = np.zeros(w.n_axle)
     v_dynamic_1[w.offset : w.offset + w.n_source] = segment
